@@ -63,7 +63,7 @@ class FOIL:
 
     Hyper-parameters (None takes the task's bias, then the default):
     `max_body` literals per clause (10), `max_vars` visible variables per
-    clause (head arity + 6), `max_clauses`; `min_accuracy` of an accepted
+    clause (head arity + 10), `max_clauses`; `min_accuracy` of an accepted
     clause; `mdl` encoding-length stopping and pruning; `negatives` "auto"
     (given when the task has them), "given" or "closed_world", with
     `max_negatives` sampled by `seed`; `negation`, `equality`, `thresholds`,
@@ -160,23 +160,30 @@ class FOIL:
         FOIL's partial definition (the target's extension that recursive
         literals look up) is the positive examples. When those are a sample of
         the relation, a first pass without recursion learns clauses whose
-        consequences complete the sample; the recursive pass looks up that
-        completion, extended by each clause it accepts. The shorter theory
-        (by encoding length, else by errors and size) wins.
+        consequences complete the sample; a recursive pass looks up that
+        completion, extended by each clause it accepts. When the completion
+        adds tuples, which may be the flat clauses' coincidences rather than
+        missing positives, another recursive pass looks up the positives
+        alone and unextended, as FOIL does. The shortest theory (by encoding length, else by
+        errors and size) wins; ties go to the earlier pass.
         """
         positives = problem.examples[problem.is_pos]
-        self._known = positives
+        self._known, self._extend_known = positives, True
         problem.store.set_rows(problem.target, positives)
         if not problem.recursive:
             return self._cover_and_prune(problem, grow, test, max_clauses)
         flat_problem = replace(
             problem, signatures=[s for s in problem.signatures if s.key != problem.target]
         )
-        flat = self._cover_and_prune(flat_problem, grow, test, max_clauses)
-        self._known = self._completion(problem, flat, positives)
-        problem.store.set_rows(problem.target, self._known)
-        recursive = self._cover_and_prune(problem, grow, test, max_clauses)
-        return min(flat, recursive, key=lambda c: self._theory_cost(problem, c, grow))
+        theories = [self._cover_and_prune(flat_problem, grow, test, max_clauses)]
+        completion = self._completion(problem, theories[0], positives)
+        lookups = [completion] if len(completion) == len(positives) else [completion, positives]
+        for known in lookups:
+            self._known = known
+            self._extend_known = known is completion
+            problem.store.set_rows(problem.target, known)
+            theories.append(self._cover_and_prune(problem, grow, test, max_clauses))
+        return min(theories, key=lambda c: self._theory_cost(problem, c, grow))
 
     def _cover_and_prune(self, problem: Problem, grow, test, max_clauses: int) -> list[_Clause]:
         clauses = self._cover(problem, grow, test, max_clauses)
@@ -242,7 +249,7 @@ class FOIL:
                 remaining &= ~covered
                 continue
             clauses.append(clause)
-            if problem.recursive:
+            if problem.recursive and self._extend_known:
                 self._update_partial_definition(problem, clauses)
                 covered = body_covers(problem.store, problem.examples, clause.body)
             remaining &= ~covered

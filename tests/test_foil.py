@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from foilkit import FOIL, Task, TaskError, parse_program
+from foilkit import FOIL, Task, TaskError, evaluate, parse_program
 from foilkit.commands.examples import find_example
 from foilkit.facts import FactBase
 from foilkit.terms import Atom, Const
@@ -120,10 +121,28 @@ def test_weather_keeps_a_literal_that_drops_every_false_positive():
     assert theory.score(test)["accuracy"] == 1.0
 
 
-def test_ncm_choose():
+def test_ncm_choose_is_learned_with_the_multiplicative_recursion():
     (task,) = [t for t in Task.from_foil6(FOIL6 / "ncm.d") if t.target == "choose"]
     theory = FOIL().fit(task).theory_
-    assert theory.score(task)["accuracy"] >= 0.95
+    assert theory.score(task)["accuracy"] == 1.0
+    recursive = [c for c in theory.clauses if any(lit.atom.pred == "choose" for lit in c.body)]
+    assert len(recursive) == 1
+    # Beyond the data (n <= 5, products <= 100): with the true base case and wider
+    # tables, the learned recursive clause alone derives every n choose k up to n = 9.
+    top = 9
+    largest = max(math.comb(top, k) for k in range(top + 1)) * top
+    facts = [f"num({i})." for i in range(top + 1)]
+    facts += [f"dec({i + 1},{i})." for i in range(top)]
+    facts += [
+        f"mult({a},{b},{a * b})." for a in range(top + 1) for b in range(largest + 1)
+        if a * b <= largest
+    ]
+    program = "\n".join([str(recursive[0]), "choose(N,0,1) :- num(N).", *facts])
+    derived = {tuple(a.args) for a in evaluate(program).atoms("choose", 3)}
+    expected = {
+        (Const(n), Const(k), Const(math.comb(n, k))) for n in range(top + 1) for k in range(n + 1)
+    }
+    assert derived == expected
 
 
 def family(n: int = 4) -> FactBase:

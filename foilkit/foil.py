@@ -30,13 +30,18 @@ from . import mdl
 from .bindings import Lit, Store, Table, body_covers, extend, extension_counts
 from .candidates import literal_shape, well_ordered, without_literal
 from .errors import FoilkitError, TaskError
-from .gain import info
+from .gain import foil_gain, info
 from .problem import Problem, build_problem
 from .scoring import Scored, score_candidates
 from .theory import _CALL_LIMIT, Theory, clause_from_lits, derive, row_keys
 
 # Chosen literals in a row that may leave the negative examples covered unchanged.
 _PATIENCE = 3
+
+# Literals whose gains are within this many bits of the best are near ties (at most
+# _NEAR_TIES of them), told apart by the examples they separate.
+_NEAR_BITS = 1.0
+_NEAR_TIES = 8
 
 # Head tuples up to which the partial definition is completed over the whole type domain.
 _UNIVERSE_LIMIT = 200_000
@@ -324,7 +329,8 @@ class FOIL:
 
         before = errors_bits(covered_pos, len(origins) - covered_pos)
         floor = math.log2(max(n_candidates, 2)) if self.mdl and accurate else None
-        for s in sorted(scored, key=lambda s: s.rank, reverse=True):
+        ranked = sorted(scored, key=lambda s: s.rank, reverse=True)
+        for s in _near_ties_by_examples(problem, clause.table, ranked, is_pos):
             if s.gain <= 0:
                 return None
             if s.extensions > self.max_tuples:
@@ -560,6 +566,37 @@ class FOIL:
             raise TaskError(f"FOIL: min_accuracy must be in [0, 1], not {self.min_accuracy!r}")
         if not 0 <= self.prune_split < 1:
             raise TaskError(f"FOIL: prune_split must be in [0, 1), not {self.prune_split!r}")
+
+
+def _near_ties_by_examples(problem, table: Table, ranked: list[Scored], is_pos) -> list[Scored]:
+    """`ranked` with the literals within a bit of the best gain reordered by their gain
+    counted on examples instead of bindings.
+
+    Tuple-weighted gain rewards a literal that multiplies positive bindings more than
+    negative ones; on a few examples that is often coincidence (how many parents a
+    person happens to have), not separation. A bit is below what the encoding can tell
+    apart, so among such near ties the literal that separates more examples wins.
+    """
+    if not ranked or ranked[0].gain <= 0:
+        return ranked
+    near = 0
+    while (near < min(len(ranked), _NEAR_TIES)
+           and ranked[near].gain >= ranked[0].gain - _NEAR_BITS):
+        near += 1
+    if near < 2:
+        return ranked
+    origins = np.unique(table.origin)
+    p0 = int(is_pos[origins].sum())
+    n0 = len(origins) - p0
+
+    def example_gain(s: Scored) -> float:
+        counts = extension_counts(problem.store, table, s.lit)
+        kept = np.unique(table.origin[counts > 0])
+        p1 = int(is_pos[kept].sum())
+        return round(float(foil_gain(p1, p0, n0, p1, len(kept) - p1)), 9)
+
+    head = sorted(ranked[:near], key=lambda s: (example_gain(s), s.rank), reverse=True)
+    return head + ranked[near:]
 
 
 def _determinate_priority(s: Scored, width: int, target: tuple) -> tuple:

@@ -87,6 +87,15 @@ def test_five_percent_label_noise(name):
     assert sum(len(c.body) for c in theory.clauses) <= 8
 
 
+def test_near_ties_go_to_the_literal_that_separates_examples():
+    # With these two labels flipped, `parent(D,B)` (B has some parent) gains 0.06 bits
+    # more than `parent(C,B)` by counting bindings, since people have one or two parents.
+    noisy = flip_labels(load("aunt", "train"), 0.05, seed=3)
+    theory = FOIL().fit(noisy).theory_
+    assert str(theory) == "aunt(A,B) :- sibling(A,C), parent(C,B)."
+    assert theory.score(load("aunt", "test"))["accuracy"] == 1.0
+
+
 def test_member_learns_foil6_definition():
     (task,) = Task.from_foil6(FOIL6 / "member.d")
     theory = FOIL().fit(task).theory_

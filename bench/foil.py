@@ -129,6 +129,17 @@ def flip_labels(task: Task, fraction: float, seed: int) -> Task:
     )
 
 
+def noise_table(data: Path, seeds: int) -> str:
+    rows = noise_rows(data, seeds)
+    cells = [cell for row in rows for cell in row[1:]]
+    met = sum(not cell.startswith("**") for cell in cells)
+    return "\n".join([
+        table(("task", *(f"seed {i}" for i in range(seeds))), rows),
+        "",
+        f"{met} of {len(cells)} runs at or above 0.95.",
+    ])
+
+
 def noise_rows(data: Path, seeds: int):
     rows = []
     for name in sorted(GENERATORS):
@@ -166,6 +177,7 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m bench.foil", description=__doc__.split("\n")[0]
     )
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--noise-seeds", type=int, default=10)
     parser.add_argument("--data", type=Path, default=Path("/work/shared/data"))
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "foil.md")
     args = parser.parse_args(argv)
@@ -175,7 +187,8 @@ def main(argv: list[str] | None = None) -> int:
     parts = [
         "# bench.foil — FOIL learning time",
         "",
-        f"Run: `python -m bench.foil --repeats {args.repeats}`, {started}.",
+        f"Run: `python -m bench.foil --repeats {args.repeats} --noise-seeds {args.noise_seeds}`, "
+        f"{started}.",
         head,
         "",
         "## Shared tasks (`data/ilp/*/train`, accuracy on `test`), target < 0.5 s",
@@ -201,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
         "",
         "## 5% of the training labels flipped: test accuracy (clauses) per seed, target >= 0.95",
         "",
-        table(("task", *(f"seed {i}" for i in range(5))), noise_rows(args.data, 5)),
+        noise_table(args.data, args.noise_seeds),
         "",
         NOTES,
     ]

@@ -38,6 +38,8 @@ COMPARE_OPS = ("=", "\\=", "<", "=<", ">", ">=")
 _LIMIT = 1 << 62
 # Largest key space given a direct-address table (two int32 arrays of this length).
 _DENSE_LIMIT = 1 << 23
+# Looked-up rows, times this, that pay for filling a direct-address table of the key space.
+_DENSE_PAYBACK = 4
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,13 +107,16 @@ class Table:
 class _Probe:
     """One relation sorted on the integer key of some argument positions."""
 
-    __slots__ = ("rows", "order", "keys", "starts", "counts", "steps", "bound", "dense")
+    __slots__ = ("rows", "order", "keys", "starts", "counts", "steps", "bound", "dense",
+                 "space", "probed")
 
     def __init__(self, rows: np.ndarray, bound: tuple[int, ...], radix: int) -> None:
         self.rows = rows
         self.bound = bound
         self.steps: list[np.ndarray | None] = []
         self.dense = None
+        self.space = 0
+        self.probed = 0
         if not bound:
             self.order = np.arange(len(rows))
             self.keys = self.starts = self.counts = np.empty(0, dtype=np.int64)
@@ -127,22 +132,31 @@ class _Probe:
             self.counts = np.diff(np.append(self.starts, len(sorted_keys)))
         else:
             self.starts = self.keys = self.counts = np.empty(0, dtype=np.int64)
-        # Where the key space is small, a direct-address table replaces the binary search.
         space = radix ** len(bound)
         if (
             not any(u is not None for u in self.steps)
             and space <= _DENSE_LIMIT
             and len(rows) < (1 << 31)
         ):
-            counts = np.zeros(space, dtype=np.int32)
-            starts = np.zeros(space, dtype=np.int32)
-            counts[self.keys] = self.counts
-            starts[self.keys] = self.starts
-            self.dense = (counts, starts)
+            self.space = space
+
+    def _densify(self) -> None:
+        counts = np.zeros(self.space, dtype=np.int32)
+        starts = np.zeros(self.space, dtype=np.int32)
+        counts[self.keys] = self.counts
+        starts[self.keys] = self.starts
+        self.dense = (counts, starts)
 
     def lookup(self, cols: Sequence[np.ndarray], radix: int) -> tuple[np.ndarray, np.ndarray]:
         """(count, first sorted position) of the facts matching each table row."""
         keys = _encode_table(cols, radix, self.steps)
+        # A direct-address table replaces the binary search once enough rows have been
+        # looked up to pay for filling it (a relation the learner keeps replacing,
+        # such as the target's, seldom gets there).
+        if self.dense is None and self.space:
+            self.probed += keys.size
+            if self.probed * _DENSE_PAYBACK >= self.space:
+                self._densify()
         if self.dense is not None:
             return (
                 self.dense[0][keys].astype(np.int64, copy=False),

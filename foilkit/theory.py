@@ -343,39 +343,107 @@ def least_model(
     seen = seen[order]
     queries = queries[order]
     proved = np.isin(seen, _keys(base, radix))
+    # Queries keep the id of their arrival (`ids`, per sorted position) so that the
+    # prefixes below, which never change, can be kept across rounds.
+    ids = np.arange(len(queries))
+    prefixes = [_Prefix(plan, key) for plan in plans]
+    for prefix in prefixes:
+        prefix.add(store, queries[~proved], ids[~proved])
+    loaded = None
     while True:
         grew = False
         calls = []
         # Proved queries stay proved (no negated recursion), so only open ones are run.
         open_idx = np.flatnonzero(~proved)
-        for plan in plans:
-            store.set_rows(key, queries[proved])
-            table = Table.start(queries[open_idx])
-            for lit, exists in zip(plan, existence_only(plan, table.width), strict=True):
-                if lit.key == key and not lit.is_comparison:
-                    calls.append(_call_tuples(table, lit, domain))
-                if not len(table):
-                    break
-                table = extend(store, table, lit, exists)
-            hit = open_idx[np.unique(table.origin)]
+        is_open = np.zeros(len(queries), dtype=bool)
+        is_open[ids[open_idx]] = True
+        position = np.empty(len(queries), dtype=np.int64)
+        position[ids] = np.arange(len(queries))
+        for prefix in prefixes:
+            if prefix.rest is None:
+                hit = open_idx[prefix.holds[ids[open_idx]]]
+            else:
+                if loaded is None or loaded != int(proved.sum()):
+                    # Proved only grows, so an equal count is an equal relation.
+                    store.set_rows(key, queries[proved])
+                    loaded = int(proved.sum())
+                table = prefix.table.select_origins(is_open)
+                for lit, exists in prefix.rest:
+                    if lit.key == key and not lit.is_comparison:
+                        calls.append(_call_tuples(table, lit, domain))
+                    if not len(table):
+                        break
+                    table = extend(store, table, lit, exists)
+                reached = np.zeros(len(queries), dtype=bool)
+                reached[table.origin] = True
+                hit = position[reached]
             if len(hit) and not proved[hit].all():
                 proved[hit] = True
                 grew = True
         new = _unique_rows(np.concatenate(calls)) if calls else queries[:0]
         if len(new):
             new_keys = _keys(new, radix)
-            fresh = ~np.isin(new_keys, seen)
+            fresh = ~_sorted_member(new_keys, seen)
             if fresh.any():
                 grew = True
+                added = new[fresh]
+                added_ids = np.arange(len(queries), len(queries) + len(added))
+                for prefix in prefixes:
+                    prefix.add(store, added, added_ids)
                 seen = np.concatenate([seen, new_keys[fresh]])
-                queries = np.concatenate([queries, new[fresh]])
-                proved = np.concatenate([proved, np.zeros(int(fresh.sum()), dtype=bool)])
+                queries = np.concatenate([queries, added])
+                ids = np.concatenate([ids, added_ids])
+                proved = np.concatenate([proved, np.zeros(len(added), dtype=bool)])
                 order = np.argsort(seen)
-                seen, queries, proved = seen[order], queries[order], proved[order]
+                seen, queries, proved, ids = seen[order], queries[order], proved[order], ids[order]
         if not grew:
             true = queries[proved]
             store.set_rows(key, true)
             return true
+
+
+class _Prefix:
+    """A clause body's literals before its first recursive one, joined once per query.
+
+    They do not read the target relation, so their bindings for a query are the
+    same in every round of `least_model`. A clause without recursion is only
+    a prefix: it holds for a query or not (`holds`, by query id); otherwise
+    `table` keeps the bindings (origin = query id) and `rest` the literals left.
+    """
+
+    def __init__(self, plan: Sequence[Lit], key: tuple[str, int]) -> None:
+        steps = list(zip(plan, existence_only(plan, key[1]), strict=True))
+        split = next(
+            (i for i, (lit, _) in enumerate(steps) if lit.key == key and not lit.is_comparison),
+            None,
+        )
+        self.head = steps if split is None else steps[:split]
+        self.rest = None if split is None else steps[split:]
+        self.holds = np.zeros(0, dtype=bool)
+        self.table: Table | None = None
+
+    def add(self, store: Store, queries: np.ndarray, ids: np.ndarray) -> None:
+        """Join the prefix for more queries, whose ids are `ids`."""
+        table = Table(Table.start(queries).cols, ids)
+        for lit, exists in self.head:
+            if not len(table):
+                # Nothing to join, but later batches need the columns to line up.
+                table.cols += [table.origin[:0]] * lit.new_vars(table.width)
+                continue
+            table = extend(store, table, lit, exists)
+        if self.rest is None:
+            size = max(len(self.holds), int(ids.max(initial=-1)) + 1)
+            holds = np.zeros(size, dtype=bool)
+            holds[: len(self.holds)] = self.holds
+            holds[table.origin] = True
+            self.holds = holds
+        elif self.table is None:
+            self.table = table
+        else:
+            self.table = Table(
+                [np.concatenate([a, b]) for a, b in zip(self.table.cols, table.cols, strict=True)],
+                np.concatenate([self.table.origin, table.origin]),
+            )
 
 
 def _keys(rows: np.ndarray, radix: int) -> np.ndarray:
@@ -387,6 +455,15 @@ def _keys(rows: np.ndarray, radix: int) -> np.ndarray:
             keys = keys * radix + rows[:, c]
         return keys
     return row_keys(rows)
+
+
+def _sorted_member(keys: np.ndarray, sorted_keys: np.ndarray) -> np.ndarray:
+    """`np.isin(keys, sorted_keys)` for sorted integer keys, by binary search."""
+    if sorted_keys.dtype.kind != "i" or not len(sorted_keys):
+        return np.isin(keys, sorted_keys)
+    pos = np.searchsorted(sorted_keys, keys)
+    np.minimum(pos, len(sorted_keys) - 1, out=pos)
+    return sorted_keys[pos] == keys
 
 
 def confusion(covered: np.ndarray, is_pos: np.ndarray) -> dict:

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import FoilkitError
 from .facts import FactBase
 
 Key = tuple[str, int]
@@ -371,13 +372,16 @@ def existence_only(body: Sequence[Lit], width: int) -> list[bool]:
     return out
 
 
-def extend(store: Store, table: Table, lit: Lit, exists: bool = False) -> Table:
+def extend(
+    store: Store, table: Table, lit: Lit, exists: bool = False, max_rows: int | None = None
+) -> Table:
     """The table after adding `lit`: rows joined with matching facts, new columns appended.
 
     A negated literal or a comparison only filters rows; `X = Y` with Y new
     copies X's column. With `exists`, rows are kept once when some fact
     matches and the new columns are placeholders (-1): for literals whose
-    new variables nothing reads.
+    new variables nothing reads. A join that would make more than `max_rows`
+    rows raises FoilkitError instead.
     """
     width = table.width
     if lit.is_comparison:
@@ -409,6 +413,11 @@ def extend(store: Store, table: Table, lit: Lit, exists: bool = False) -> Table:
         out = table.take(counts > 0)
         out.cols += [np.full(len(out), -1, dtype=np.int64) for _ in free]
         return out
+    if max_rows is not None and int(counts.sum()) > max_rows:
+        raise FoilkitError(
+            f"literal {lit.pred}/{len(lit.args)} would join {len(table)} bindings into "
+            f"{int(counts.sum())} rows, over the limit of {max_rows}"
+        )
     rows = np.repeat(np.arange(len(table)), counts)
     if not free:
         return table.take(rows)

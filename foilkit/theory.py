@@ -29,7 +29,8 @@ from .errors import FoilkitError, TaskError
 from .facts import FactBase, unique_rows
 from .terms import COMPARISONS, Atom, Clause, Const, Literal, Program, Var
 
-# Rows a recursive call may expand to when some of its arguments are unbound.
+# Rows a recursive call may expand to when some of its arguments are unbound, and rows a
+# join may make while the fixpoint is evaluated top-down (past it, the theory is too costly).
 _CALL_LIMIT = 5_000_000
 
 _FLIP = {"<": ">", ">": "<", "=<": ">=", ">=": "=<", "=": "=", "\\=": "\\="}
@@ -373,7 +374,7 @@ def least_model(
                         calls.append(_call_tuples(table, lit, domain))
                     if not len(table):
                         break
-                    table = extend(store, table, lit, exists)
+                    table = extend(store, table, lit, exists, _CALL_LIMIT)
                 reached = np.zeros(len(queries), dtype=bool)
                 reached[table.origin] = True
                 hit = position[reached]
@@ -430,7 +431,7 @@ class _Prefix:
                 # Nothing to join, but later batches need the columns to line up.
                 table.cols += [table.origin[:0]] * lit.new_vars(table.width)
                 continue
-            table = extend(store, table, lit, exists)
+            table = extend(store, table, lit, exists, _CALL_LIMIT)
         if self.rest is None:
             size = max(len(self.holds), int(ids.max(initial=-1)) + 1)
             holds = np.zeros(size, dtype=bool)

@@ -160,17 +160,18 @@ class FOIL:
         return self
 
     def _learn(self, problem: Problem, grow, test, max_clauses: int) -> list[_Clause]:
-        """Cover and prune; for a recursive target, twice.
+        """Cover and prune; for a recursive target, in up to three passes.
 
         FOIL's partial definition (the target's extension that recursive
         literals look up) is the positive examples. When those are a sample of
         the relation, a first pass without recursion learns clauses whose
         consequences complete the sample; a recursive pass looks up that
-        completion, extended by each clause it accepts. When the completion
-        adds tuples, which may be the flat clauses' coincidences rather than
-        missing positives, another recursive pass looks up the positives
-        alone and unextended, as FOIL does. The shortest theory (by encoding length, else by
-        errors and size) wins; ties go to the earlier pass.
+        completion, extended by each clause it accepts. The completion may
+        hold the flat clauses' coincidences rather than missing positives: when
+        it adds tuples and no theory so far fits every training example, a
+        last pass looks up the positives alone and unextended, as FOIL does.
+        The shortest theory (by encoding length, else by errors and size)
+        wins; ties go to the earlier pass.
         """
         positives = problem.examples[problem.is_pos]
         self._known, self._extend_known = positives, True
@@ -180,15 +181,21 @@ class FOIL:
         flat_problem = replace(
             problem, signatures=[s for s in problem.signatures if s.key != problem.target]
         )
-        theories = [self._cover_and_prune(flat_problem, grow, test, max_clauses)]
-        completion = self._completion(problem, theories[0], positives)
+        flat = self._cover_and_prune(flat_problem, grow, test, max_clauses)
+        best = (self._theory_cost(problem, flat, grow), flat)
+        completion = self._completion(problem, flat, positives)
         lookups = [completion] if len(completion) == len(positives) else [completion, positives]
         for known in lookups:
-            self._known = known
-            self._extend_known = known is completion
+            # Errors are next to last in the cost, with or without its leading bits.
+            if known is positives and best[0][-2] == 0:
+                break
+            self._known, self._extend_known = known, known is completion
             problem.store.set_rows(problem.target, known)
-            theories.append(self._cover_and_prune(problem, grow, test, max_clauses))
-        return min(theories, key=lambda c: self._theory_cost(problem, c, grow))
+            theory = self._cover_and_prune(problem, grow, test, max_clauses)
+            cost = self._theory_cost(problem, theory, grow)
+            if cost < best[0]:
+                best = (cost, theory)
+        return best[1]
 
     def _cover_and_prune(self, problem: Problem, grow, test, max_clauses: int) -> list[_Clause]:
         clauses = self._cover(problem, grow, test, max_clauses)

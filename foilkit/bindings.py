@@ -319,38 +319,30 @@ def extension_counts(store: Store, table: Table, lit: Lit) -> np.ndarray:
     return counts
 
 
-def layout_key(lit: Lit, width: int) -> tuple:
-    """Literals with equal layout keys differ only in which columns feed their bound
-    positions, so `batch_extension_counts` can score them together."""
-    bound, _, free, same = _layout(lit, width)
-    return (lit.key, bound, tuple(free), same)
-
-
 # Cells (candidates x bindings) scored at once; bounds the memory of a batch.
 _BATCH_CELLS = 1 << 21
 
 
-def iter_batch_counts(store: Store, table: Table, lits: Sequence[Lit]):
-    """`extension_counts` of many positive literals of one layout, in chunks.
+def iter_batch_counts(
+    store: Store, cols: np.ndarray, key: Key, bound: tuple[int, ...], feeds: np.ndarray
+):
+    """`extension_counts` of many positive literals of `key` with new variables at every
+    position but `bound`, in chunks.
 
-    Yields `(slice of lits, counts)` with counts an (m, n) array; chunks keep
-    m * n under a fixed number of cells.
+    `cols` holds the table's columns stacked (width x n), `feeds` one row per
+    literal: the variables at its bound positions. Yields `(slice of literals,
+    counts)` with counts an (m, n) array; chunks keep m * n under a fixed
+    number of cells.
     """
-    width = table.width
-    bound, _, _, same = _layout(lits[0], width)
-    probe = store.probe(lits[0].key, bound, same)
-    n = len(table)
+    probe = store.probe(key, bound, ())
+    n = cols.shape[1]
     step = max(1, _BATCH_CELLS // max(n, 1))
-    if not bound:
-        for lo in range(0, len(lits), step):
-            part = slice(lo, min(lo + step, len(lits)))
-            yield part, np.full((part.stop - lo, n), len(probe.rows), dtype=np.int64)
-        return
-    cols = np.stack(table.cols)
-    feeds = np.array([[lit.args[p] for p in bound] for lit in lits], dtype=np.int64)
-    for lo in range(0, len(lits), step):
+    for lo in range(0, len(feeds), step):
         part = feeds[lo : lo + step]
-        counts, _ = probe.lookup([cols[part[:, j]] for j in range(len(bound))], store.radix)
+        if not bound:
+            counts = np.full((len(part), n), len(probe.rows), dtype=np.int64)
+        else:
+            counts, _ = probe.lookup([cols[part[:, j]] for j in range(len(bound))], store.radix)
         yield slice(lo, lo + len(part)), counts
 
 

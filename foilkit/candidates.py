@@ -11,8 +11,8 @@ constants; thresholds on continuous variables are scanned separately
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -33,72 +33,112 @@ def _argument_options(sig: Signature, var_types: Sequence[str], width: int) -> l
     return options
 
 
-def _mode_ok(sig: Signature, combo: Sequence[int]) -> bool:
-    return any(
-        all(c != _NEW or m != "in" for c, m in zip(combo, pattern, strict=False))
-        for pattern in sig.modes
-    )
+@dataclass
+class LiteralGroup:
+    """Candidate literals of one predicate that take existing variables at the same
+    argument positions (`bound`), so one probe of the relation scores them all.
+
+    Row i of `args` gives the variables of one argument tuple (new ones numbered
+    from the clause width up); `positive[i]` and `negated[i]` are the places of
+    that literal and of its negation in the enumeration, -1 when not a candidate.
+    """
+
+    sig: Signature
+    bound: tuple[int, ...]
+    args: np.ndarray
+    positive: np.ndarray
+    negated: np.ndarray
 
 
-def relation_literals(
+def relation_candidates(
     problem: Problem,
     var_types: Sequence[str],
     body: Sequence[Lit],
     *,
     max_vars: int,
     negation: bool = True,
-) -> Iterator[Lit]:
-    """Every predicate literal that may extend a clause with these variable types."""
+) -> tuple[list[LiteralGroup], int]:
+    """Every predicate literal that may extend a clause with these variable types,
+    grouped by bound positions, and how many there are.
+
+    The enumeration runs, per signature, through every mix of existing and new
+    variables (existing ones in order, new last, the first argument slowest),
+    each literal followed by its negation; that order is FOIL's last tie-break.
+    A literal already implied by the body (`_matches_any`) is left out.
+    """
     width = len(var_types)
-    head = tuple(range(problem.target[1]))
     start = 1 if problem.hidden else 0
     by_key: dict[tuple, list[tuple[int, ...]]] = {}
     for lit in body:
         if not lit.is_comparison:
             by_key.setdefault((lit.key, lit.negated), []).append(lit.args)
+    groups: list[LiteralGroup] = []
+    count = 0
     for sig in problem.signatures:
+        options = [np.array(o, dtype=np.int64) for o in _argument_options(sig, var_types, width)]
+        if options:
+            grids = np.meshgrid(*options, indexing="ij")
+            combos = np.stack([g.ravel() for g in grids], axis=1)
+        else:
+            combos = np.zeros((1, 0), dtype=np.int64)
+        is_new = combos == _NEW
+        new = is_new[:, start:].sum(axis=1)
+        ok = (width + new <= max_vars) & _modes_ok(sig, is_new)
+        if sig.arity > start:
+            ok &= new < sig.arity - start
+        args = np.where(is_new, width + np.cumsum(is_new, axis=1) - 1, combos)
         recursive = sig.key == problem.target
-        for combo in itertools.product(*_argument_options(sig, var_types, width)):
-            visible = combo[start:]
-            new = visible.count(_NEW)
-            if width + new > max_vars:
-                continue
-            if visible and new == len(visible):
-                continue
-            if not _mode_ok(sig, combo):
-                continue
-            args, nxt = [], width
-            for c in combo:
-                if c == _NEW:
-                    args.append(nxt)
-                    nxt += 1
-                else:
-                    args.append(c)
-            args = tuple(args)
-            if recursive and args == head:
-                continue
-            if not _implied(args, width, by_key.get((sig.key, False), ())):
-                yield Lit(sig.name, args)
-            if negation and new == 0 and not recursive:
-                if args not in by_key.get((sig.key, True), ()):
-                    yield Lit(sig.name, args, negated=True)
+        if recursive:
+            ok &= ~np.all(args == np.arange(sig.arity), axis=1)
+        positive = ok & ~_matches_any(args, by_key.get((sig.key, False), ()), width)
+        if negation and not recursive:
+            negated = ok & (new == 0) & ~_matches_any(args, by_key.get((sig.key, True), ()), None)
+        else:
+            negated = np.zeros(len(args), dtype=bool)
+        flags = np.stack([positive, negated], axis=1)
+        places = (np.cumsum(flags.ravel()) - 1 + count).reshape(-1, 2)
+        count += int(flags.sum())
+        keep = positive | negated
+        codes = np.where(keep, is_new @ (1 << np.arange(sig.arity, dtype=np.int64)), -1)
+        for code in dict.fromkeys(codes[keep].tolist()):
+            rows = np.flatnonzero(codes == code)
+            bound = tuple(int(j) for j in np.flatnonzero(~is_new[rows[0]]))
+            groups.append(
+                LiteralGroup(
+                    sig,
+                    bound,
+                    args[rows],
+                    np.where(positive[rows], places[rows, 0], -1),
+                    np.where(negated[rows], places[rows, 1], -1),
+                )
+            )
+    return groups, count
 
 
-def _implied(args: tuple[int, ...], width: int, existing: Sequence[tuple[int, ...]]) -> bool:
-    """Does a body literal of the same predicate already imply this one?
+def _modes_ok(sig: Signature, is_new: np.ndarray) -> np.ndarray:
+    """Per combination: does some mode pattern put no new variable at an `in` position?"""
+    ok = np.zeros(len(is_new), dtype=bool)
+    for pattern in sig.modes:
+        ins = [j for j, m in enumerate(pattern[: is_new.shape[1]]) if m == "in"]
+        ok |= ~is_new[:, ins].any(axis=1)
+    return ok
 
-    It does when it agrees on every existing variable and its arguments can
-    stand for the new ones (consistently): the new variables could take
-    those values, so the literal would exclude nothing.
+
+def _matches_any(
+    args: np.ndarray, existing: Sequence[tuple[int, ...]], width: int | None
+) -> np.ndarray:
+    """Per row: is some body literal of the same predicate equal to it (`width` None)
+    or, with the clause width, equal on the existing variables?
+
+    The second is implication: the candidate's new variables are all distinct,
+    so they can stand for the other literal's arguments, and the candidate
+    would exclude nothing.
     """
+    out = np.zeros(len(args), dtype=bool)
+    free = args >= width if width is not None else np.zeros(args.shape, dtype=bool)
     for other in existing:
-        mapping: dict[int, int] = {}
-        if all(
-            (a == b) if a < width else mapping.setdefault(a, b) == b
-            for a, b in zip(args, other, strict=True)
-        ):
-            return True
-    return False
+        out |= np.all(free | (args == np.array(other, dtype=np.int64)), axis=1)
+    return out
 
 
 def comparison_literals(

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bindings import Lit, Table, extension_counts, iter_batch_counts, layout_key
-from .candidates import comparison_literals, relation_literals, threshold_vars
+from .bindings import Lit, Table, extension_counts, iter_batch_counts
+from .candidates import comparison_literals, relation_candidates, threshold_vars
 from .gain import short_cut, threshold_gains
 from .problem import Problem
 
@@ -62,6 +62,24 @@ def _stats(counts: np.ndarray, pos_rows: np.ndarray):
     return p1, n1, t, det
 
 
+def _split_stats(counts: np.ndarray, p0: int):
+    """`_stats` of a counts matrix whose first p0 columns are the positive bindings, for
+    the literals and for their negations (count 0 <-> 1).
+
+    A literal is determinate when no binding has two extensions and every
+    positive one has one; its negation, when no positive binding has any.
+    """
+    pos_counts, neg_counts = counts[:, :p0], counts[:, p0:]
+    p1 = pos_counts.sum(axis=1)
+    n1 = neg_counts.sum(axis=1)
+    t = np.count_nonzero(pos_counts, axis=1)
+    t_neg = np.count_nonzero(neg_counts, axis=1)
+    most = counts.max(axis=1, initial=0)
+    det = (t == p0) & (most <= 1)
+    n0 = counts.shape[1] - p0
+    return (p1, n1, t, det), (p0 - t, n0 - t_neg, p0 - t, t == 0)
+
+
 def score_candidates(
     problem: Problem,
     body: Sequence[Lit],
@@ -79,38 +97,40 @@ def score_candidates(
     p0 = int(pos_rows.sum())
     n0 = len(pos_rows) - p0
     scored: list[Scored] = []
-    n = 0
-    # Group by layout; within a group, one entry per argument tuple, holding the
-    # enumeration order of its positive and of its negated form.
-    groups: dict[tuple, dict[tuple, list]] = {}
-    for lit in relation_literals(problem, var_types, body, max_vars=max_vars, negation=negation):
-        entry = groups.setdefault(layout_key(lit, width), {}).setdefault(lit.args, [None, None])
-        entry[1 if lit.negated else 0] = (n, lit)
-        n += 1
-    for members in groups.values():
-        args = list(members)
-        pred = next(e for pair in members.values() for e in pair if e is not None)[1].pred
-        positives = [Lit(pred, a) for a in args]
-        for rows, counts in iter_batch_counts(problem.store, table, positives):
-            chunk = args[rows]
-            for sign in (0, 1):
-                c = counts if sign == 0 else (counts == 0).astype(np.int64)
-                p1, n1, t, det = _stats(c, pos_rows)
-                gains = _gains(t, p1, n1, p0, n0)
-                for i, a in enumerate(chunk):
-                    entry = members[a][sign]
-                    if entry is None:
-                        continue
-                    order, lit = entry
+    groups, n = relation_candidates(problem, var_types, body, max_vars=max_vars,
+                                    negation=negation)
+    # Positive bindings first, so that each literal's counts split into two views.
+    order = np.argsort(~pos_rows, kind="stable")
+    cols = np.stack(table.cols)[:, order] if width else np.empty((0, len(order)), np.int64)
+    for group in groups:
+        pred = group.sig.name
+        bound = list(group.bound)
+        feeds = group.args[:, bound]
+        new_vars = group.sig.arity - len(bound)
+        newest = feeds.max(axis=1, initial=0).tolist()
+        arg_rows = list(map(tuple, group.args.tolist()))
+        for rows, counts in iter_batch_counts(problem.store, cols, group.sig.key, group.bound,
+                                              feeds):
+            for sign, stats in enumerate(_split_stats(counts, p0)):
+                places = (group.positive if sign == 0 else group.negated)[rows]
+                picked = np.flatnonzero(places >= 0)
+                if not len(picked):
+                    continue
+                p1, n1, t, det = (a[picked] for a in stats)
+                gains = _gains(t, p1, n1, p0, n0).tolist()
+                extensions = (p1 + n1).tolist()
+                det = det.tolist()
+                negated = sign == 1
+                for j, i in enumerate((picked + rows.start).tolist()):
                     scored.append(
                         Scored(
-                            lit,
-                            float(gains[i]),
-                            lit.new_vars(width),
-                            int(p1[i] + n1[i]),
-                            bool(det[i]),
-                            _newest(lit, width),
-                            order,
+                            Lit(pred, arg_rows[i], negated),
+                            gains[j],
+                            0 if negated else new_vars,
+                            extensions[j],
+                            det[j],
+                            newest[i],
+                            int(places[picked[j]]),
                         )
                     )
     singles: list[Lit] = list(comparison_literals(problem, var_types, body, equality=equality))

@@ -8,6 +8,10 @@ direct-address table mid-way.
 
 from __future__ import annotations
 
+import itertools
+import math
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -15,6 +19,12 @@ from foilkit import FoilkitError, evaluate, parse_program
 from foilkit.bindings import Lit, Store, Table, extend, extension_counts
 from foilkit.facts import FactBase
 from foilkit.theory import _compile, least_model, row_keys
+
+DATA = next(
+    (p for p in (Path(__file__).resolve().parents[2] / "shared" / "data", Path("/work/shared/data"))
+     if p.is_dir()),
+    Path("/work/shared/data"),
+)
 
 PROGRAMS = [
     "path(A,B) :- edge(A,B).\npath(A,B) :- edge(A,C), path(C,B).",
@@ -118,3 +128,144 @@ def test_probe_answers_the_same_before_and_after_it_turns_dense():
     edges = {tuple(r) for r in bk.relation("edge", 2).tolist()}
     expected = [int((a, b) in edges) for a, b in zip(*table.cols, strict=True)]
     assert first.tolist() == expected
+
+
+# -- candidate enumeration and scoring against the literal-by-literal reference ----------
+
+_NEW = -1
+
+
+def reference_literals(problem, var_types, body, max_vars, negation=True):
+    """The candidate predicate literals, one at a time, in FOIL's enumeration order."""
+    width = len(var_types)
+    head = tuple(range(problem.target[1]))
+    start = 1 if problem.hidden else 0
+    for sig in problem.signatures:
+        options = []
+        for pos, tname in enumerate(sig.types):
+            if sig.hidden and pos == 0:
+                options.append([0])
+            else:
+                options.append([v for v in range(width) if var_types[v] == tname] + [_NEW])
+        for combo in itertools.product(*options):
+            visible = combo[start:]
+            new = visible.count(_NEW)
+            if width + new > max_vars or (visible and new == len(visible)):
+                continue
+            if not any(
+                all(c != _NEW or m != "in" for c, m in zip(combo, pattern, strict=False))
+                for pattern in sig.modes
+            ):
+                continue
+            args, nxt = [], width
+            for c in combo:
+                args.append(nxt if c == _NEW else c)
+                nxt += c == _NEW
+            args = tuple(args)
+            recursive = sig.key == problem.target
+            if recursive and args == head:
+                continue
+            same = [b.args for b in body if b.key == sig.key and not b.is_comparison]
+            implied = any(
+                all(a >= width or a == b for a, b in zip(args, other, strict=True))
+                for other, lit in zip(same, [b for b in body if b.key == sig.key], strict=True)
+                if not lit.negated
+            )
+            if not implied:
+                yield Lit(sig.name, args)
+            negs = {b.args for b in body if b.key == sig.key and b.negated}
+            if negation and new == 0 and not recursive and args not in negs:
+                yield Lit(sig.name, args, negated=True)
+
+
+def reference_scores(problem, table, pos_rows, lits):
+    """(gain, extensions, determinate) of each literal from its own extension counts."""
+    p0 = int(pos_rows.sum())
+    n0 = len(pos_rows) - p0
+    out = []
+    for lit in lits:
+        counts = extension_counts(problem.store, table, lit)
+        p1, n1 = int(counts[pos_rows].sum()), int(counts[~pos_rows].sum())
+        t = int(np.count_nonzero(counts[pos_rows]))
+        gain = t * (math.log2(p1 / (p1 + n1)) - math.log2(p0 / (p0 + n0))) if p1 else 0.0
+        det = bool(np.all(counts[pos_rows] == 1) and np.all(counts[~pos_rows] <= 1))
+        out.append((round(gain, 9), p1 + n1, det))
+    return out
+
+
+def foil6_problem(name: str):
+    from foilkit import Task
+    from foilkit.problem import build_problem
+
+    task = Task.from_foil6(DATA / "foil6" / f"{name}.d")[0]
+    return build_problem(task)
+
+
+def interpretation_problem():
+    from foilkit import Task
+    from foilkit.problem import build_problem
+    from foilkit.terms import Atom, Const
+
+    rng = np.random.default_rng(5)
+    examples = []
+    for i in range(12):
+        pieces = [f"p{j}" for j in range(rng.integers(1, 4))]
+        facts = [Atom("has", (Const(f"s{i}"), Const(p))) for p in pieces]
+        facts += [Atom("red", (Const(p),)) for p in pieces if rng.random() < 0.4]
+        facts += [Atom("on", (Const(a), Const(b))) for a in pieces for b in pieces
+                  if a != b and rng.random() < 0.5]
+        examples.append((facts, (f"s{i}",), bool(rng.random() < 0.5)))
+    return build_problem(Task.from_interpretations("scene", 1, examples))
+
+
+@pytest.mark.parametrize("which", ["ncm", "hinton", "member", "interpretations"])
+def test_grouped_candidates_and_scores_match_the_reference(which):
+    from foilkit.scoring import score_candidates
+
+    if which == "interpretations":
+        problem = interpretation_problem()
+    else:
+        if not (DATA / "foil6").is_dir():
+            pytest.fail(f"shared data not found at {DATA}")
+        problem = foil6_problem(which)
+    rng = np.random.default_rng(0)
+    store = problem.store
+    store.set_rows(problem.target, problem.examples[problem.is_pos])
+    table = Table.start(problem.examples)
+    var_types = list(problem.head_types)
+    body: list[Lit] = []
+    max_vars = len(var_types) + 4
+    steps = 0
+    for _ in range(4):
+        pos_rows = problem.is_pos[table.origin]
+        if pos_rows.all() or not pos_rows.any():
+            break  # FOIL stops growing here
+        expected = list(reference_literals(problem, var_types, body, max_vars))
+        scored, space = score_candidates(problem, body, var_types, table, pos_rows,
+                                         max_vars=max_vars, thresholds=False)
+        relational = sorted((s for s in scored if not s.lit.is_comparison), key=lambda s: s.order)
+        assert [s.lit for s in relational] == expected
+        assert [s.order for s in relational] == list(range(len(expected)))
+        got = [(round(s.gain, 9), s.extensions, s.determinate) for s in relational]
+        assert got == reference_scores(problem, table, pos_rows, expected)
+        width = table.width
+        for s in relational:
+            assert s.new_vars == s.lit.new_vars(width)
+            assert s.newest == max((a for a in s.lit.args if a < width), default=0)
+        assert space >= len(scored)
+        # Grow the clause by a random positive literal that keeps both labels.
+        options = [s.lit for s in relational if not s.lit.negated and 0 < s.extensions < 5000]
+        for k in rng.permutation(len(options)).tolist():
+            grown = extend(store, table, options[k])
+            labels = problem.is_pos[grown.origin]
+            if labels.any() and not labels.all():
+                break
+        else:
+            break
+        lit = options[k]
+        sig = next(g for g in problem.signatures if g.key == lit.key)
+        var_types += [t for a, t in zip(lit.args, sig.types, strict=True) if a >= width]
+        table = grown
+        body.append(lit)
+        steps += 1
+    assert steps >= 2

@@ -26,6 +26,7 @@ for the literal chosen.
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -214,6 +215,9 @@ class Store:
         self.symbols = facts.symbols
         self._override: dict[Key, np.ndarray] = {}
         self._probes: dict[tuple, _Probe] = {}
+        # body_covers results by (examples, body): the learner asks again and again
+        # about the clauses it is not changing while it prunes a theory.
+        self._covers: dict[tuple, np.ndarray] = {}
 
     @property
     def radix(self) -> int:
@@ -234,6 +238,10 @@ class Store:
     def set_rows(self, key: Key, rows: np.ndarray) -> None:
         self._override[key] = np.asarray(rows, dtype=np.int64).reshape(-1, key[1])
         self._probes = {k: v for k, v in self._probes.items() if k[0] != key}
+        self._covers = {
+            k: v for k, v in self._covers.items()
+            if not any(lit.key == key and not lit.is_comparison for lit in k[0])
+        }
 
     def probe(self, key: Key, bound: tuple[int, ...], same: tuple[tuple[int, int], ...]):
         """The relation sorted on `bound` positions, rows filtered to `same` pairs equal."""
@@ -428,11 +436,25 @@ def covered_examples(table: Table, n_examples: int) -> np.ndarray:
     return out
 
 
+# Clause coverages a Store remembers; the oldest are forgotten first.
+_COVERS_KEPT = 256
+
+
 def body_covers(store: Store, tuples: np.ndarray, body: Sequence[Lit]) -> np.ndarray:
     """Boolean per example tuple: does the clause body hold for it?"""
+    tuples = np.ascontiguousarray(tuples, dtype=np.int64)
+    digest = hashlib.blake2b(tuples.data, digest_size=16).digest()
+    key = (tuple(body), tuples.shape, digest, store.radix)
+    known = store._covers.get(key)
+    if known is not None:
+        return known.copy()
     table = Table.start(tuples)
     for lit, exists in zip(body, existence_only(body, table.width), strict=True):
         if not len(table):
             break
         table = extend(store, table, lit, exists)
-    return covered_examples(table, len(tuples))
+    covered = covered_examples(table, len(tuples))
+    if len(store._covers) >= _COVERS_KEPT:
+        del store._covers[next(iter(store._covers))]
+    store._covers[key] = covered.copy()
+    return covered

@@ -269,3 +269,26 @@ def test_grouped_candidates_and_scores_match_the_reference(which):
         body.append(lit)
         steps += 1
     assert steps >= 2
+
+
+def test_remembered_coverage_follows_the_relations_it_reads():
+    from foilkit.bindings import body_covers
+
+    bk = FactBase()
+    bk.add_tuples("edge", [("a", "b"), ("b", "c")])
+    bk.add_tuples("mark", [("b",)])
+    store = Store(bk)
+    store.set_rows(("t", 1), store.intern([("a",)], 1))
+    tuples = store.intern([("a",), ("b",), ("c",)], 1)
+    via_mark = [Lit("edge", (0, 1)), Lit("mark", (1,))]
+    via_t = [Lit("edge", (1, 0)), Lit("t", (1,))]
+    first = body_covers(store, tuples, via_mark)
+    assert first.tolist() == [True, False, False]
+    first[:] = False  # the caller's copy: the remembered answer stays
+    assert body_covers(store, tuples, via_mark).tolist() == [True, False, False]
+    assert body_covers(store, tuples, via_t).tolist() == [False, True, False]
+    store.set_rows(("t", 1), store.intern([("b",)], 1))
+    assert body_covers(store, tuples, via_t).tolist() == [False, False, True]
+    assert body_covers(store, tuples, via_mark).tolist() == [True, False, False]
+    # Other examples, same body: answered for those examples.
+    assert body_covers(store, tuples[::-1], via_mark).tolist() == [False, False, True]

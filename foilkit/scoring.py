@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bindings import Lit, Table, extension_counts, iter_batch_counts
+from .bindings import _BATCH_CELLS, Lit, Table, extension_counts, iter_batch_counts
 from .candidates import comparison_literals, relation_candidates, threshold_vars
 from .gain import short_cut, threshold_gains
 from .problem import Problem
@@ -145,10 +145,34 @@ def score_candidates(
                 if len(gains):
                     j = int(np.argmax(gains))
                     singles.append(Lit(op, (var,), const=short_cut(lows[j], highs[j])))
+    paired = _equality_stats(singles, cols, p0, n0)
     for lit in singles:
-        counts = extension_counts(problem.store, table, lit)[None, :]
-        p1, n1, t, _ = _stats(counts, pos_rows)
-        gain = float(_gains(t, p1, n1, p0, n0)[0])
-        scored.append(Scored(lit, gain, 0, int(p1[0] + n1[0]), False, _newest(lit, width), n))
+        stats = paired.get((lit.pred, lit.args)) if lit.const is None else None
+        if stats is None:
+            counts = extension_counts(problem.store, table, lit)[None, :]
+            p1, n1, t, _ = _stats(counts, pos_rows)
+            stats = (float(_gains(t, p1, n1, p0, n0)[0]), int(p1[0] + n1[0]))
+        scored.append(Scored(lit, stats[0], 0, stats[1], False, _newest(lit, width), n))
         n += 1
     return scored, space
+
+
+def _equality_stats(singles: Sequence[Lit], cols: np.ndarray, p0: int, n0: int) -> dict:
+    """(gain, extensions) of every `X = Y` and `X \\= Y` among `singles`, from one
+    comparison matrix over `cols` (positive bindings first): `\\=` is the
+    negation of `=`."""
+    pairs = list(dict.fromkeys(
+        lit.args for lit in singles
+        if lit.pred in ("=", "\\=") and lit.const is None and len(lit.args) == 2
+    ))
+    out: dict[tuple, tuple[float, int]] = {}
+    step = max(1, _BATCH_CELLS // max(cols.shape[1], 1))
+    for lo in range(0, len(pairs), step):
+        part = np.array(pairs[lo : lo + step], dtype=np.int64)
+        equal = cols[part[:, 0]] == cols[part[:, 1]]
+        for op, (p1, n1, t, _) in zip(("=", "\\="), _split_stats(equal, p0), strict=True):
+            gains = _gains(t, p1, n1, p0, n0).tolist()
+            extensions = (p1 + n1).tolist()
+            for j, args in enumerate(pairs[lo : lo + step]):
+                out[(op, args)] = (gains[j], extensions[j])
+    return out

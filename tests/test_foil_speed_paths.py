@@ -248,6 +248,10 @@ def test_grouped_candidates_and_scores_match_the_reference(which):
         assert [s.order for s in relational] == list(range(len(expected)))
         got = [(round(s.gain, 9), s.extensions, s.determinate) for s in relational]
         assert got == reference_scores(problem, table, pos_rows, expected)
+        comparisons = [s for s in scored if s.lit.is_comparison]
+        assert [(round(s.gain, 9), s.extensions) for s in comparisons] == [
+            r[:2] for r in reference_scores(problem, table, pos_rows, [s.lit for s in comparisons])
+        ]
         width = table.width
         for s in relational:
             assert s.new_vars == s.lit.new_vars(width)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from .gain import short_cut, threshold_gains
 from .problem import Problem
 
 
-@dataclass
+@dataclass(slots=True)
 class Scored:
     """One candidate literal with its counts on the current bindings."""
 
@@ -33,12 +33,15 @@ class Scored:
     determinate: bool  # one extension per positive binding, at most one per negative
     newest: int  # the highest existing variable the literal uses
     order: int  # place in the candidate enumeration, the last tie-break
+    # Ties go to more new variables, then to positive literals, then to literals on
+    # variables nearer the head (which read more simply), then to the first found.
+    # Fixed at creation: the learner sorts by it more than once.
+    rank: tuple = field(init=False, repr=False, compare=False)
 
-    @property
-    def rank(self) -> tuple:
-        # Ties go to more new variables, then to positive literals, then to literals on
-        # variables nearer the head (which read more simply), then to the first found.
-        return (round(self.gain, 9), self.new_vars, not self.lit.negated, -self.newest, -self.order)
+    def __post_init__(self) -> None:
+        self.rank = (
+            round(self.gain, 9), self.new_vars, not self.lit.negated, -self.newest, -self.order
+        )
 
 
 def _gains(t, p1, n1, p0: int, n0: int) -> np.ndarray:
@@ -117,22 +120,19 @@ def score_candidates(
                 if not len(picked):
                     continue
                 p1, n1, t, det = (a[picked] for a in stats)
-                gains = _gains(t, p1, n1, p0, n0).tolist()
-                extensions = (p1 + n1).tolist()
-                det = det.tolist()
                 negated = sign == 1
-                for j, i in enumerate((picked + rows.start).tolist()):
-                    scored.append(
-                        Scored(
-                            Lit(pred, arg_rows[i], negated),
-                            gains[j],
-                            0 if negated else new_vars,
-                            extensions[j],
-                            det[j],
-                            newest[i],
-                            int(places[picked[j]]),
-                        )
+                added = 0 if negated else new_vars
+                scored += [
+                    Scored(Lit(pred, arg_rows[i], negated), gain, added, ext, d, newest[i], place)
+                    for i, gain, ext, d, place in zip(
+                        (picked + rows.start).tolist(),
+                        _gains(t, p1, n1, p0, n0).tolist(),
+                        (p1 + n1).tolist(),
+                        det.tolist(),
+                        places[picked].tolist(),
+                        strict=True,
                     )
+                ]
     singles: list[Lit] = list(comparison_literals(problem, var_types, body, equality=equality))
     space = n + len(singles)
     if thresholds:

@@ -11,6 +11,7 @@ constants; thresholds on continuous variables are scanned separately
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
@@ -39,8 +40,9 @@ class LiteralGroup:
     argument positions (`bound`), so one probe of the relation scores them all.
 
     Row i of `args` gives the variables of one argument tuple (new ones numbered
-    from the clause width up); `positive[i]` and `negated[i]` are the places of
-    that literal and of its negation in the enumeration, -1 when not a candidate.
+    from the clause width up); `offset + positive[i]` and `offset + negated[i]`
+    are the places of that literal and of its negation in the enumeration;
+    `positive[i]` (`negated[i]`) is -1 when it is not a candidate.
     """
 
     sig: Signature
@@ -48,6 +50,7 @@ class LiteralGroup:
     args: np.ndarray
     positive: np.ndarray
     negated: np.ndarray
+    offset: int = 0
 
 
 def relation_candidates(
@@ -75,44 +78,73 @@ def relation_candidates(
     groups: list[LiteralGroup] = []
     count = 0
     for sig in problem.signatures:
-        options = [np.array(o, dtype=np.int64) for o in _argument_options(sig, var_types, width)]
-        if options:
-            grids = np.meshgrid(*options, indexing="ij")
-            combos = np.stack([g.ravel() for g in grids], axis=1)
-        else:
-            combos = np.zeros((1, 0), dtype=np.int64)
-        is_new = combos == _NEW
-        new = is_new[:, start:].sum(axis=1)
-        ok = (width + new <= max_vars) & _modes_ok(sig, is_new)
-        if sig.arity > start:
-            ok &= new < sig.arity - start
-        args = np.where(is_new, width + np.cumsum(is_new, axis=1) - 1, combos)
         recursive = sig.key == problem.target
-        if recursive:
-            ok &= ~np.all(args == np.arange(sig.arity), axis=1)
-        positive = ok & ~_matches_any(args, by_key.get((sig.key, False), ()), width)
-        if negation and not recursive:
-            negated = ok & (new == 0) & ~_matches_any(args, by_key.get((sig.key, True), ()), None)
-        else:
-            negated = np.zeros(len(args), dtype=bool)
-        flags = np.stack([positive, negated], axis=1)
-        places = (np.cumsum(flags.ravel()) - 1 + count).reshape(-1, 2)
-        count += int(flags.sum())
-        keep = positive | negated
-        codes = np.where(keep, is_new @ (1 << np.arange(sig.arity, dtype=np.int64)), -1)
-        for code in dict.fromkeys(codes[keep].tolist()):
-            rows = np.flatnonzero(codes == code)
-            bound = tuple(int(j) for j in np.flatnonzero(~is_new[rows[0]]))
-            groups.append(
-                LiteralGroup(
-                    sig,
-                    bound,
-                    args[rows],
-                    np.where(positive[rows], places[rows, 0], -1),
-                    np.where(negated[rows], places[rows, 1], -1),
-                )
-            )
+        parts, n = _signature_candidates(
+            sig,
+            tuple(tuple(o) for o in _argument_options(sig, var_types, width)),
+            width,
+            max_vars,
+            start,
+            recursive,
+            negation and not recursive,
+            tuple(by_key.get((sig.key, False), ())),
+            tuple(by_key.get((sig.key, True), ())),
+        )
+        groups += [LiteralGroup(sig, *part, offset=count) for part in parts]
+        count += n
     return groups, count
+
+
+@functools.lru_cache(maxsize=512)
+def _signature_candidates(
+    sig: Signature,
+    options: tuple[tuple[int, ...], ...],
+    width: int,
+    max_vars: int,
+    start: int,
+    recursive: bool,
+    negation: bool,
+    present: tuple[tuple[int, ...], ...],
+    negated_present: tuple[tuple[int, ...], ...],
+):
+    """`relation_candidates` of one signature, as (bound, args, positive, negated)
+    parts and their count. The same few come back for every clause, so they are
+    kept (read-only); `present` and `negated_present` are the argument tuples of
+    the body's literals of this predicate."""
+    if options:
+        grids = np.meshgrid(*[np.array(o, dtype=np.int64) for o in options], indexing="ij")
+        combos = np.stack([g.ravel() for g in grids], axis=1)
+    else:
+        combos = np.zeros((1, 0), dtype=np.int64)
+    is_new = combos == _NEW
+    new = is_new[:, start:].sum(axis=1)
+    ok = (width + new <= max_vars) & _modes_ok(sig, is_new)
+    if sig.arity > start:
+        ok &= new < sig.arity - start
+    args = np.where(is_new, width + np.cumsum(is_new, axis=1) - 1, combos)
+    if recursive:
+        ok &= ~np.all(args == np.arange(sig.arity), axis=1)
+    positive = ok & ~_matches_any(args, present, width)
+    if negation:
+        negated = ok & (new == 0) & ~_matches_any(args, negated_present, None)
+    else:
+        negated = np.zeros(len(args), dtype=bool)
+    flags = np.stack([positive, negated], axis=1)
+    places = (np.cumsum(flags.ravel()) - 1).reshape(-1, 2)
+    keep = positive | negated
+    codes = np.where(keep, is_new @ (1 << np.arange(sig.arity, dtype=np.int64)), -1)
+    parts = []
+    for code in dict.fromkeys(codes[keep].tolist()):
+        rows = np.flatnonzero(codes == code)
+        part = (
+            args[rows],
+            np.where(positive[rows], places[rows, 0], -1),
+            np.where(negated[rows], places[rows, 1], -1),
+        )
+        for a in part:
+            a.flags.writeable = False
+        parts.append((tuple(int(j) for j in np.flatnonzero(~is_new[rows[0]])), *part))
+    return tuple(parts), int(flags.sum())
 
 
 def _modes_ok(sig: Signature, is_new: np.ndarray) -> np.ndarray:

@@ -117,13 +117,15 @@ def score_candidates(
             for sign, stats in enumerate(_split_stats(counts, p0)):
                 places = (group.positive if sign == 0 else group.negated)[rows]
                 picked = np.flatnonzero(places >= 0)
+                offset = group.offset
                 if not len(picked):
                     continue
                 p1, n1, t, det = (a[picked] for a in stats)
                 negated = sign == 1
                 added = 0 if negated else new_vars
                 scored += [
-                    Scored(Lit(pred, arg_rows[i], negated), gain, added, ext, d, newest[i], place)
+                    Scored(Lit(pred, arg_rows[i], negated), gain, added, ext, d, newest[i],
+                           offset + place)
                     for i, gain, ext, d, place in zip(
                         (picked + rows.start).tolist(),
                         _gains(t, p1, n1, p0, n0).tolist(),

@@ -149,8 +149,7 @@ class _Probe:
         starts[self.keys] = self.starts
         self.dense = (counts, starts)
 
-    def lookup(self, cols: Sequence[np.ndarray], radix: int) -> tuple[np.ndarray, np.ndarray]:
-        """(count, first sorted position) of the facts matching each table row."""
+    def _keys(self, cols: Sequence[np.ndarray], radix: int) -> np.ndarray:
         keys = _encode_table(cols, radix, self.steps)
         # A direct-address table replaces the binary search once enough rows have been
         # looked up to pay for filling it (a relation the learner keeps replacing,
@@ -159,6 +158,22 @@ class _Probe:
             self.probed += keys.size
             if self.probed * _DENSE_PAYBACK >= self.space:
                 self._densify()
+        return keys
+
+    def count(self, cols: Sequence[np.ndarray], radix: int) -> np.ndarray:
+        """How many facts match each table row (int32 or int64)."""
+        keys = self._keys(cols, radix)
+        if self.dense is not None:
+            return self.dense[0][keys]
+        if not len(self.keys):
+            return np.zeros(keys.shape, dtype=np.int64)
+        pos = np.searchsorted(self.keys, keys)
+        np.minimum(pos, len(self.keys) - 1, out=pos)
+        return np.where(self.keys[pos] == keys, self.counts[pos], 0)
+
+    def lookup(self, cols: Sequence[np.ndarray], radix: int) -> tuple[np.ndarray, np.ndarray]:
+        """(count, first sorted position) of the facts matching each table row."""
+        keys = self._keys(cols, radix)
         if self.dense is not None:
             return (
                 self.dense[0][keys].astype(np.int64, copy=False),
@@ -321,10 +336,10 @@ def extension_counts(store: Store, table: Table, lit: Lit) -> np.ndarray:
     if not bound:
         counts = np.full(len(table), len(probe.rows), dtype=np.int64)
     else:
-        counts, _ = probe.lookup([table.cols[c] for c in bound_cols], store.radix)
+        counts = probe.count([table.cols[c] for c in bound_cols], store.radix)
     if lit.negated:
         return (counts == 0).astype(np.int64)
-    return counts
+    return counts.astype(np.int64, copy=False)
 
 
 # Cells (candidates x bindings) scored at once; bounds the memory of a batch.
@@ -350,7 +365,7 @@ def iter_batch_counts(
         if not bound:
             counts = np.full((len(part), n), len(probe.rows), dtype=np.int64)
         else:
-            counts, _ = probe.lookup([cols[part[:, j]] for j in range(len(bound))], store.radix)
+            counts = probe.count([cols[part[:, j]] for j in range(len(bound))], store.radix)
         yield slice(lo, lo + len(part)), counts
 
 
@@ -443,7 +458,7 @@ _COVERS_KEPT = 256
 def body_covers(store: Store, tuples: np.ndarray, body: Sequence[Lit]) -> np.ndarray:
     """Boolean per example tuple: does the clause body hold for it?"""
     tuples = np.ascontiguousarray(tuples, dtype=np.int64)
-    digest = hashlib.blake2b(tuples.data, digest_size=16).digest()
+    digest = hashlib.sha1(tuples.data, usedforsecurity=False).digest()
     key = (tuple(body), tuples.shape, digest, store.radix)
     known = store._covers.get(key)
     if known is not None:

@@ -40,9 +40,10 @@ class LiteralGroup:
     argument positions (`bound`), so one probe of the relation scores them all.
 
     Row i of `args` gives the variables of one argument tuple (new ones numbered
-    from the clause width up); `offset + positive[i]` and `offset + negated[i]`
-    are the places of that literal and of its negation in the enumeration;
-    `positive[i]` (`negated[i]`) is -1 when it is not a candidate.
+    from the clause width up), `literals[i]` and `negations[i]` the literal and
+    its negation (None if not a candidate), `newest[i]` the highest existing
+    variable it takes; `offset + positive[i]` and `offset + negated[i]` are
+    their places in the enumeration, -1 for a literal that is not a candidate.
     """
 
     sig: Signature
@@ -50,6 +51,9 @@ class LiteralGroup:
     args: np.ndarray
     positive: np.ndarray
     negated: np.ndarray
+    literals: tuple[Lit, ...]
+    negations: tuple[Lit | None, ...]
+    newest: tuple[int, ...]
     offset: int = 0
 
 
@@ -107,10 +111,11 @@ def _signature_candidates(
     present: tuple[tuple[int, ...], ...],
     negated_present: tuple[tuple[int, ...], ...],
 ):
-    """`relation_candidates` of one signature, as (bound, args, positive, negated)
-    parts and their count. The same few come back for every clause, so they are
-    kept (read-only); `present` and `negated_present` are the argument tuples of
-    the body's literals of this predicate."""
+    """`relation_candidates` of one signature, as the fields of its `LiteralGroup`s
+    (but the signature and offset), and their count. The same few come back for
+    every clause, so they are kept (arrays read-only); `present` and
+    `negated_present` are the argument tuples of the body's literals of this
+    predicate."""
     if options:
         grids = np.meshgrid(*[np.array(o, dtype=np.int64) for o in options], indexing="ij")
         combos = np.stack([g.ravel() for g in grids], axis=1)
@@ -136,14 +141,22 @@ def _signature_candidates(
     parts = []
     for code in dict.fromkeys(codes[keep].tolist()):
         rows = np.flatnonzero(codes == code)
-        part = (
+        bound = tuple(int(j) for j in np.flatnonzero(~is_new[rows[0]]))
+        arrays = (
             args[rows],
             np.where(positive[rows], places[rows, 0], -1),
             np.where(negated[rows], places[rows, 1], -1),
         )
-        for a in part:
+        for a in arrays:
             a.flags.writeable = False
-        parts.append((tuple(int(j) for j in np.flatnonzero(~is_new[rows[0]])), *part))
+        tuples = list(map(tuple, arrays[0].tolist()))
+        literals = tuple(Lit(sig.name, a) for a in tuples)
+        negations = tuple(
+            Lit(sig.name, a, negated=True) if ok else None
+            for a, ok in zip(tuples, negated[rows].tolist(), strict=True)
+        )
+        newest = tuple(arrays[0][:, list(bound)].max(axis=1, initial=0).tolist())
+        parts.append((bound, *arrays, literals, negations, newest))
     return tuple(parts), int(flags.sum())
 
 

@@ -35,13 +35,16 @@ class Scored:
     order: int  # place in the candidate enumeration, the last tie-break
     # Ties go to more new variables, then to positive literals, then to literals on
     # variables nearer the head (which read more simply), then to the first found.
-    # Fixed at creation: the learner sorts by it more than once.
-    rank: tuple = field(init=False, repr=False, compare=False)
+    # Fixed at creation (the learner sorts by it more than once); computed from the
+    # fields above when not given.
+    rank: tuple | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        self.rank = (
-            round(self.gain, 9), self.new_vars, not self.lit.negated, -self.newest, -self.order
-        )
+        if self.rank is None:
+            self.rank = (
+                round(self.gain, 9), self.new_vars, not self.lit.negated, -self.newest,
+                -self.order,
+            )
 
 
 def _gains(t, p1, n1, p0: int, n0: int) -> np.ndarray:
@@ -106,32 +109,32 @@ def score_candidates(
     order = np.argsort(~pos_rows, kind="stable")
     cols = np.stack(table.cols)[:, order] if width else np.empty((0, len(order)), np.int64)
     for group in groups:
-        pred = group.sig.name
-        bound = list(group.bound)
-        feeds = group.args[:, bound]
-        new_vars = group.sig.arity - len(bound)
-        newest = feeds.max(axis=1, initial=0).tolist()
-        arg_rows = list(map(tuple, group.args.tolist()))
+        feeds = group.args[:, list(group.bound)]
+        new_vars = group.sig.arity - len(group.bound)
+        newest = group.newest
         for rows, counts in iter_batch_counts(problem.store, cols, group.sig.key, group.bound,
                                               feeds):
             for sign, stats in enumerate(_split_stats(counts, p0)):
                 places = (group.positive if sign == 0 else group.negated)[rows]
                 picked = np.flatnonzero(places >= 0)
-                offset = group.offset
                 if not len(picked):
                     continue
                 p1, n1, t, det = (a[picked] for a in stats)
                 negated = sign == 1
+                lits = group.negations if negated else group.literals
                 added = 0 if negated else new_vars
+                gains = _gains(t, p1, n1, p0, n0).tolist()
+                # Many candidates share a gain (often 0): round each value once.
+                rounded = {g: round(g, 9) for g in set(gains)}
                 scored += [
-                    Scored(Lit(pred, arg_rows[i], negated), gain, added, ext, d, newest[i],
-                           offset + place)
+                    Scored(lits[i], gain, added, ext, d, newest[i], place,
+                           (rounded[gain], added, not negated, -newest[i], -place))
                     for i, gain, ext, d, place in zip(
                         (picked + rows.start).tolist(),
-                        _gains(t, p1, n1, p0, n0).tolist(),
+                        gains,
                         (p1 + n1).tolist(),
                         det.tolist(),
-                        places[picked].tolist(),
+                        (places[picked] + group.offset).tolist(),
                         strict=True,
                     )
                 ]

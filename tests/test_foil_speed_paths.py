@@ -256,6 +256,8 @@ def test_grouped_candidates_and_scores_match_the_reference(which):
         for s in relational:
             assert s.new_vars == s.lit.new_vars(width)
             assert s.newest == max((a for a in s.lit.args if a < width), default=0)
+            assert s.rank == (round(s.gain, 9), s.new_vars, not s.lit.negated, -s.newest,
+                              -s.order)
         assert space >= len(scored)
         # Grow the clause by a random positive literal that keeps both labels.
         options = [s.lit for s in relational if not s.lit.negated and 0 < s.extensions < 5000]

@@ -436,8 +436,9 @@ def extend(
     rows = np.repeat(np.arange(len(table)), counts)
     if not free:
         return table.take(rows)
-    offsets = np.arange(len(rows)) - np.repeat(np.cumsum(counts) - counts, counts)
-    facts = probe.order[np.repeat(starts, counts) + offsets]
+    # Row i's k-th extension is fact starts[i] + k; k counts up from each row's first.
+    first = np.repeat(starts - (np.cumsum(counts) - counts), counts)
+    facts = probe.order[first + np.arange(len(rows))]
     out = table.take(rows)
     for pos in free:
         out.cols.append(probe.rows[facts, pos])

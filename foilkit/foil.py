@@ -78,6 +78,11 @@ class FOIL:
     does, 0.25) and drops clauses whose false-positive rate there exceeds
     `max_fp_rate`; `time_limit` seconds; `progress` bar on a terminal.
 
+    Literals are chosen by FOIL gain. Gains within a bit of the best count as
+    ties: these go to the literal that separates more examples (its gain
+    counted on examples, not bindings), then to more new variables, then to
+    positive literals.
+
     Learned: `theory_`, `n_examples_`, `seconds_`, `timed_out_`.
     """
 

@@ -452,8 +452,8 @@ def covered_examples(table: Table, n_examples: int) -> np.ndarray:
     return out
 
 
-# Clause coverages a Store remembers; the oldest are forgotten first.
-_COVERS_KEPT = 256
+# Example flags (bytes) of the clause coverages a Store remembers; the oldest go first.
+_COVERS_KEPT = 1 << 24
 
 
 def body_covers(store: Store, tuples: np.ndarray, body: Sequence[Lit]) -> np.ndarray:
@@ -470,7 +470,9 @@ def body_covers(store: Store, tuples: np.ndarray, body: Sequence[Lit]) -> np.nda
             break
         table = extend(store, table, lit, exists)
     covered = covered_examples(table, len(tuples))
-    if len(store._covers) >= _COVERS_KEPT:
-        del store._covers[next(iter(store._covers))]
-    store._covers[key] = covered.copy()
+    kept = sum(v.size for v in store._covers.values())
+    while store._covers and kept + covered.size > _COVERS_KEPT:
+        kept -= store._covers.pop(next(iter(store._covers))).size
+    if covered.size <= _COVERS_KEPT:
+        store._covers[key] = covered.copy()
     return covered

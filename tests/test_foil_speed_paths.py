@@ -298,3 +298,18 @@ def test_remembered_coverage_follows_the_relations_it_reads():
     assert body_covers(store, tuples, via_mark).tolist() == [True, False, False]
     # Other examples, same body: answered for those examples.
     assert body_covers(store, tuples[::-1], via_mark).tolist() == [False, False, True]
+
+
+def test_remembered_coverages_stay_within_their_budget(monkeypatch):
+    from foilkit import bindings
+
+    monkeypatch.setattr(bindings, "_COVERS_KEPT", 10)
+    bk = FactBase()
+    bk.add_tuples("mark", [("a",)])
+    store = Store(bk)
+    tuples = store.intern([("a",), ("b",), ("c",), ("d",)], 1)
+    bodies = [[Lit("mark", (0,))], [Lit("mark", (0,), negated=True)], [Lit("=", (0,), const="b")]]
+    answers = [bindings.body_covers(store, tuples, b).tolist() for b in bodies]
+    assert sum(v.size for v in store._covers.values()) <= 10
+    assert [bindings.body_covers(store, tuples, b).tolist() for b in bodies] == answers
+    assert answers[0] == [True, False, False, False] and answers[1] == [False, True, True, True]

@@ -99,7 +99,8 @@ def relation_candidates(
     return groups, count
 
 
-@functools.lru_cache(maxsize=512)
+# ncm's 3-ary predicates over 13 variables keep about 250 KB an entry; a task uses ~20.
+@functools.lru_cache(maxsize=128)
 def _signature_candidates(
     sig: Signature,
     options: tuple[tuple[int, ...], ...],

@@ -172,8 +172,9 @@ class FOIL:
         the relation, a first pass without recursion learns clauses whose
         consequences complete the sample; a recursive pass looks up that
         completion, extended by each clause it accepts. The completion may
-        hold the flat clauses' coincidences rather than missing positives: when
-        it adds tuples and no theory so far fits every training example, a
+        hold the flat clauses' coincidences rather than missing positives, and
+        these can hide the recursion: when it adds tuples and that pass learns
+        no recursive clause nor a theory that fits every training example, a
         last pass looks up the positives alone and unextended, as FOIL does.
         The shortest theory (by encoding length, else by errors and size)
         wins; ties go to the earlier pass.
@@ -190,13 +191,15 @@ class FOIL:
         best = (self._theory_cost(problem, flat, grow), flat)
         completion = self._completion(problem, flat, positives)
         lookups = [completion] if len(completion) == len(positives) else [completion, positives]
+        recursive = False
         for known in lookups:
             # Errors are next to last in the cost, with or without its leading bits.
-            if known is positives and best[0][-2] == 0:
+            if known is positives and (recursive or best[0][-2] == 0):
                 break
             self._known, self._extend_known = known, known is completion
             problem.store.set_rows(problem.target, known)
             theory = self._cover_and_prune(problem, grow, test, max_clauses)
+            recursive = any(lit.key == problem.target for c in theory for lit in c.body)
             cost = self._theory_cost(problem, theory, grow)
             if cost < best[0]:
                 best = (cost, theory)
@@ -501,42 +504,57 @@ class FOIL:
 
         bodies = [list(c.body) for c in clauses]
         bits = [c.bits for c in clauses]
-        current = cost(bodies, bits)
-        for k, clause in enumerate(clauses):
-            for i in reversed(range(len(clause.body))):
-                trial = without_literal(clause.body, i, len(problem.head_types))
-                if not trial:
-                    continue
-                choices = clause.choices[:i] + clause.choices[i + 1 :]
-                new_bits = [*bits[:k], mdl.clause_bits(choices), *bits[k + 1 :]]
-                new = cost([*bodies[:k], trial, *bodies[k + 1 :]], new_bits)
-                if new < current:
-                    clause.body, clause.choices = trial, choices
-                    bodies[k], bits, current = trial, new_bits, new
-        # A clause goes when the theory does as well without it, or when it costs more
-        # bits than listing the positives only it covers (FOIL's yardstick).
-        while clauses:
-            try:
-                full = covered_by(bodies)
-            except FoilkitError:
-                break
-            errors = int((full != is_pos).sum())
-            worst, worst_excess = None, 0.0
-            for k in range(len(clauses)):
+
+        def drop_clauses() -> None:
+            # A clause goes when the theory does as well without it, or when it costs
+            # more bits than listing the positives only it covers (FOIL's yardstick).
+            while clauses:
                 try:
-                    rest = covered_by(bodies[:k] + bodies[k + 1 :])
+                    full = covered_by(bodies)
                 except FoilkitError:
-                    continue
-                if int((rest != is_pos).sum()) <= errors:
-                    worst = k
-                    break
-                only = int((full & ~rest & is_pos).sum())
-                excess = bits[k] - mdl.explicit_bits(only, len(tuples))
-                if excess > worst_excess:
-                    worst, worst_excess = k, excess
-            if worst is None:
-                break
-            del clauses[worst], bits[worst], bodies[worst]
+                    return
+                errors = int((full != is_pos).sum())
+                worst, worst_excess = None, 0.0
+                for k in range(len(clauses)):
+                    try:
+                        rest = covered_by(bodies[:k] + bodies[k + 1 :])
+                    except FoilkitError:
+                        continue
+                    if int((rest != is_pos).sum()) <= errors:
+                        worst = k
+                        break
+                    only = int((full & ~rest & is_pos).sum())
+                    excess = bits[k] - mdl.explicit_bits(only, len(tuples))
+                    if excess > worst_excess:
+                        worst, worst_excess = k, excess
+                if worst is None:
+                    return
+                del clauses[worst], bits[worst], bodies[worst]
+
+        def prune_literals(which: list[int]) -> None:
+            current = cost(bodies, bits)
+            for k in which:
+                clause = clauses[k]
+                for i in reversed(range(len(clause.body))):
+                    trial = without_literal(clause.body, i, len(problem.head_types))
+                    if not trial:
+                        continue
+                    choices = clause.choices[:i] + clause.choices[i + 1 :]
+                    new_bits = [*bits[:k], mdl.clause_bits(choices), *bits[k + 1 :]]
+                    new = cost([*bodies[:k], trial, *bodies[k + 1 :]], new_bits)
+                    if new < current:
+                        clause.body, clause.choices = trial, choices
+                        bodies[k], bits[:], current = trial, new_bits, new
+
+        # Each literal trial evaluates the whole theory (to its fixpoint when it is
+        # recursive), so the clauses that are going to go are dropped before the
+        # others are pruned; recursive clauses are pruned first, since they may only
+        # pay for themselves once pruned.
+        prune_literals([k for k, body in enumerate(bodies)
+                        if any(lit.key == problem.target for lit in body)])
+        drop_clauses()
+        prune_literals(list(range(len(clauses))))
+        drop_clauses()
         problem.store.set_rows(problem.target, saved)
         return clauses
 

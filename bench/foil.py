@@ -42,13 +42,28 @@ NOTES = """## Notes
 - The solver-based figures are that system's CPU seconds on comparable tasks
   (`data/reference.md`); aunt has no figure there.
 - The 100x path task (18,000 examples, recursion over a 2,700-node DAG) is the
-  slowest and sits right at the 3.3 s bound (3.3-3.8 s CPU over runs on this
-  busy machine, so count it as borderline): about half of its time is
-  candidate scoring on binding tables of up to ~50,000 rows, the rest pruning
-  the recursive theory by its own fixpoint (bottom-up, via `foilkit.evaluate`).
-- Noise: the one run under 0.95 (aunt, seed 3) picks `parent(D,B)` for the
-  clause's second literal: FOIL's tuple-weighted gain prefers a literal that
-  multiplies bindings on 39 examples with two labels flipped.
+  slowest at about 1.3 s CPU, well inside the 3.3 s bound (it was 3.3 s before
+  the speed work of `results/foil_speed.md`).
+- ncm (choose/3) learns a recursive definition with training accuracy 1.000:
+  `choose(A,B,C) :- mult(B,C,D), dec(B,E), dec(A,F), choose(F,E,G), mult(A,G,D).`
+  (k * C(n,k) = n * C(n-1,k-1); with the base case C(n,0) = 1 it derives every
+  binomial coefficient, which tests/test_foil.py checks up to n = 9) and the
+  base clause `choose(A,B,C) :- dec(C,D), mult(A,B,E), mult(C,D,E).`
+  (C(C-1) = AB), true of every example but a coincidence beyond them (it also
+  says choose(3,4,4)): its two determinate literals cost nothing, so it
+  encodes shorter than `B = 0, C = 1`.
+- Noise: the runs under 0.95 are on aunt (39 training examples, 13 of them
+  positive: 5% is two labels) and zendo seed 7. Aunt
+  seed 6: theory pruning drops `parent(C,B)` (about 5 bits, it saves 3.7 bits
+  of exceptions on 39 examples); seeds 7 and 9: tuple-weighted gain prefers
+  `parent(C,B)` / `sibling(A,D)`, literals that multiply bindings, by more
+  than the one-bit near-tie margin; zendo seed 7 takes the piece's colour for
+  its neighbour's. On the 10x generated tasks with 5% of the labels flipped
+  (`FOIL().fit(flip_labels(make(10, 0), 0.05, seed))`, seeds 0-4, scored on
+  `make(10, 1)`), all 30 runs are >= 0.95 (28 at 1.000, zendo 0.993 and 0.982),
+  but the recursive ones are slow: ancestor 0.7-13.9 s and path 1.3-18.1 s CPU
+  (median 3.5 and 1.9 s), nearly all of it theory pruning, which evaluates
+  the whole recursive theory to its fixpoint for every literal it tries.
 """
 
 

@@ -27,7 +27,15 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import mdl
-from .bindings import Lit, Store, Table, body_covers, extend, extension_counts
+from .bindings import (
+    Lit,
+    Store,
+    Table,
+    body_covers,
+    covered_examples,
+    extend,
+    extension_counts,
+)
 from .candidates import literal_shape, well_ordered, without_literal
 from .errors import FoilkitError, TaskError
 from .gain import foil_gain, info
@@ -315,7 +323,7 @@ class FOIL:
             self._add_literal(problem, clause, chosen.lit, n_candidates)
             # Literals that multiply bindings without excluding a negative example
             # are how noise makes FOIL ramble; after a few, go back and stop.
-            negatives = int((~is_pos[np.unique(clause.table.origin)]).sum())
+            negatives = int((covered_examples(clause.table, total) & ~is_pos).sum())
             if negatives < best_state[0]:
                 best_state = (negatives, len(clause.body), clause.table, len(clause.var_types))
                 stalled = 0
@@ -335,15 +343,21 @@ class FOIL:
         it takes to encode, or it only chases noise. The positives it loses are
         not charged: they stay open for the next clause.
         """
-        origins = np.unique(clause.table.origin)
-        covered_pos = int(is_pos[origins].sum())
-        accurate = len(origins) and covered_pos >= self.min_accuracy * len(origins)
+        covered = covered_examples(clause.table, total)
+        covered_pos = int((covered & is_pos).sum())
+        n_covered = int(covered.sum())
+        accurate = n_covered and covered_pos >= self.min_accuracy * n_covered
 
         def errors_bits(pos: int, neg: int) -> float:
             return mdl.exception_bits(pos + neg, neg, 0, 0)  # the covered examples only
 
-        before = errors_bits(covered_pos, len(origins) - covered_pos)
+        before = errors_bits(covered_pos, n_covered - covered_pos)
         floor = math.log2(max(n_candidates, 2)) if self.mdl and accurate else None
+        bits = mdl.clause_bits([*clause.choices, n_candidates])
+        # No literal keeps more positives than the clause covers; C(total, p) peaks at
+        # p = total / 2. When even that many do not pay for the clause, none will.
+        if self.mdl and bits > mdl.explicit_bits(min(covered_pos, total // 2), total):
+            return None
         ranked = sorted(scored, key=lambda s: s.rank, reverse=True)
         for s in _near_ties_by_examples(problem, clause.table, ranked, is_pos):
             if s.gain <= 0:
@@ -351,16 +365,15 @@ class FOIL:
             if s.extensions > self.max_tuples:
                 continue
             counts = extension_counts(problem.store, clause.table, s.lit)
-            kept = clause.table.origin[counts > 0]
-            kept_pos = len(np.unique(kept[is_pos[kept]]))
+            kept = np.zeros(total, dtype=bool)
+            kept[clause.table.origin[counts > 0]] = True
+            kept_pos = int((kept & is_pos).sum())
             if floor is not None and kept_pos < covered_pos:
-                kept_neg = len(np.unique(kept[~is_pos[kept]]))
+                kept_neg = int((kept & ~is_pos).sum())
                 if before - errors_bits(kept_pos, kept_neg) <= floor:
                     return None
-            if self.mdl:
-                bits = mdl.clause_bits([*clause.choices, n_candidates])
-                if bits > mdl.explicit_bits(kept_pos, total):
-                    continue
+            if self.mdl and bits > mdl.explicit_bits(kept_pos, total):
+                continue
             if s.lit.key == problem.target and not self._terminates(problem, clause, s.lit):
                 continue
             return s

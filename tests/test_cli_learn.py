@@ -76,7 +76,8 @@ def test_learn_json(capsys):
     code, out, err = run(capsys, "learn", "--example", "trains", "--json", "--seed", "3")
     assert code == 0
     result = json.loads(out)
-    assert set(result) == {"task", "target", "theory", "train", "test", "seconds"}
+    assert set(result) == {"task", "target", "theory", "train", "test", "seconds",
+                           "timed_out"}
     assert result["target"] == "eastbound/1"
     assert parse_program(result["theory"]).clauses
     assert result["train"]["accuracy"] == 1.0 and result["test"]["accuracy"] == 1.0
@@ -95,6 +96,17 @@ def test_learn_foil6_learns_every_target_in_turn(capsys):
     assert all("test" in t for t in result["targets"])
     assert result["seconds"] >= 0
     parse_program(result["theory"])
+
+
+def test_learn_says_when_the_time_limit_cut_it_short(capsys):
+    with find_example("ancestor").path() as path:
+        code, out, err = run(capsys, "learn", str(path), "--time-limit", "0")
+        assert code == 0
+        assert err.strip().endswith("(stopped at the time limit)")
+        code, out, err = run(capsys, "learn", str(path), "--json", "--time-limit", "0")
+        assert json.loads(out)["timed_out"] is True
+        code, out, err = run(capsys, "learn", str(path), "--json")
+        assert json.loads(out)["timed_out"] is False
 
 
 def test_learn_target_picks_one_relation(capsys):

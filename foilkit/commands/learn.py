@@ -3,9 +3,9 @@
 The theory goes to stdout as Prolog clauses (parseable by `parse_program`);
 a summary line per target goes to stderr. With `--json`, stdout is one JSON
 object instead: `theory` (the text), `train` (the score dict), `test` (when
-the task has a test split or test cases) and `seconds`; a `.d` file with
-several targets gives `theory`, `seconds` and one such object per target in
-`targets`.
+the task has a test split or test cases), `seconds` and `timed_out` (whether
+`--time-limit` cut learning short); a `.d` file with several targets gives
+`theory`, `seconds` and one such object per target in `targets`.
 """
 
 from __future__ import annotations
@@ -65,17 +65,18 @@ def task_source(args: argparse.Namespace) -> Iterator[Path]:
         yield path
 
 
-def _summary(task: Task, score: dict, test: dict | None, seconds: float, clauses: int) -> str:
+def _summary(task: Task, score: dict, test: dict | None, model) -> str:
     n_pos, n_neg = score["tp"] + score["fn"], score["fp"] + score["tn"]
     negatives = f"{n_neg} negative" + (" (closed world)" if task.neg is None else "")
     line = (
         f"{task.name}: {task.target}/{task.arity}, {n_pos} positive and {negatives} examples, "
-        f"{clauses} clause{'s' if clauses != 1 else ''}, "
+        f"{len(model.theory_)} clause{'s' if len(model.theory_) != 1 else ''}, "
         f"training accuracy {score['accuracy']:.3f}"
     )
     if test is not None:
         line += f", test accuracy {test['accuracy']:.3f}"
-    return line + f", {seconds:.2f} s"
+    line += f", {model.seconds_:.2f} s"
+    return line + (" (stopped at the time limit)" if model.timed_out_ else "")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -101,13 +102,14 @@ def run(args: argparse.Namespace) -> int:
         if not args.json:
             print(text, flush=True)
         if not args.quiet:
-            print(_summary(task, train, test, model.seconds_, len(theory)), file=sys.stderr)
+            print(_summary(task, train, test, model), file=sys.stderr)
         result = {
             "task": task.name,
             "target": f"{task.target}/{task.arity}",
             "theory": text,
             "train": train,
             "seconds": model.seconds_,
+            "timed_out": model.timed_out_,
         }
         if test is not None:
             result["test"] = test

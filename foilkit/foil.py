@@ -42,6 +42,7 @@ from .gain import foil_gain, info
 from .problem import Problem, build_problem
 from .scoring import Scored, score_candidates
 from .theory import _CALL_LIMIT, Theory, clause_from_lits, derive, row_keys
+from .trace import Trace
 
 # Chosen literals in a row that may leave the negative examples covered unchanged.
 _PATIENCE = 3
@@ -84,7 +85,9 @@ class FOIL:
     the maximum possible), `recursion`; `prune`; `prune_split` > 0 holds out
     that fraction of the examples to prune literals on (as the modal layer
     does, 0.25) and drops clauses whose false-positive rate there exceeds
-    `max_fp_rate`; `time_limit` seconds; `progress` bar on a terminal.
+    `max_fp_rate`; `time_limit` seconds; `progress` bar on a terminal;
+    `verbose` 1 or 2 reports the learner's steps on standard error
+    (`foilkit.trace`).
 
     Literals are chosen by FOIL gain. Gains within a bit of the best count as
     ties: these go to the literal that separates more examples (its gain
@@ -117,6 +120,7 @@ class FOIL:
         time_limit: float | None = None,
         max_tuples: int = 100_000,
         progress: bool = False,
+        verbose: int = 0,
     ) -> None:
         self.max_tuples = max_tuples
         self.max_body = max_body
@@ -138,6 +142,7 @@ class FOIL:
         self.seed = seed
         self.time_limit = time_limit
         self.progress = progress
+        self.verbose = verbose
 
     # -- the covering loop ----------------------------------------------------
 
@@ -153,6 +158,8 @@ class FOIL:
             seed=self.seed,
         )
         self._problem = problem
+        self._trace = Trace(self.verbose, problem)
+        self._trace.start(task, int(problem.is_pos.sum()), int((~problem.is_pos).sum()))
         self._deadline = None if self.time_limit is None else start + self.time_limit
         self.timed_out_ = False
         hidden = 1 if problem.hidden else 0
@@ -195,6 +202,7 @@ class FOIL:
         flat_problem = replace(
             problem, signatures=[s for s in problem.signatures if s.key != problem.target]
         )
+        self._trace.pass_("without recursion")
         flat = self._cover_and_prune(flat_problem, grow, test, max_clauses)
         best = (self._theory_cost(problem, flat, grow), flat)
         completion = self._completion(problem, flat, positives)
@@ -206,17 +214,26 @@ class FOIL:
                 break
             self._known, self._extend_known = known, known is completion
             problem.store.set_rows(problem.target, known)
+            self._trace.pass_(
+                f"recursive, calls look up the positives and what those clauses derive "
+                f"({len(known)} tuples)"
+                if known is completion else f"recursive, calls look up the {len(known)} positives"
+            )
             theory = self._cover_and_prune(problem, grow, test, max_clauses)
             recursive = any(lit.key == problem.target for c in theory for lit in c.body)
             cost = self._theory_cost(problem, theory, grow)
             if cost < best[0]:
                 best = (cost, theory)
+        self._trace.theory("chosen", [c.body for c in best[1]], best[0])
         return best[1]
 
     def _cover_and_prune(self, problem: Problem, grow, test, max_clauses: int) -> list[_Clause]:
         clauses = self._cover(problem, grow, test, max_clauses)
         if self.prune and self.mdl and self.prune_split == 0:
             clauses = self._prune_theory(problem, clauses, grow)
+        if self._trace.level:
+            cost = self._theory_cost(problem, clauses, grow)
+            self._trace.theory("after pruning", [c.body for c in clauses], cost)
         return clauses
 
     def _completion(self, problem: Problem, clauses: list[_Clause], base: np.ndarray):
@@ -261,21 +278,28 @@ class FOIL:
         """Add clauses until the positives are covered or no acceptable clause is left."""
         remaining = problem.is_pos & grow
         clauses: list[_Clause] = []
-        bar = _progress_bar(self.progress, int(remaining.sum()))
+        bar = _progress_bar(self.progress and not self.verbose, int(remaining.sum()))
+        trace = self._trace
         while remaining.any() and len(clauses) < max_clauses and not self._out_of_time():
             active = remaining | (grow & ~problem.is_pos)
+            trace.growing(int(remaining.sum()), int((grow & ~problem.is_pos).sum()))
             clause = self._grow_clause(problem, np.flatnonzero(active))
             if clause is None:
+                trace.pass_note("no literal gains: covering stops")
                 break
             clause = self._prune_clause(problem, clause, active, test)
             covered = body_covers(problem.store, problem.examples, clause.body)
             new = covered & remaining
             false = covered & grow & ~problem.is_pos
-            if not new.any() or new.sum() < self.min_accuracy * (new.sum() + false.sum()):
+            n_new, n_false = int(new.sum()), int(false.sum())
+            if not n_new or n_new < self.min_accuracy * (n_new + n_false):
+                trace.clause(clause.body, n_new, n_false, "rejected, too inaccurate")
                 break
             if not self._passes_test_split(problem, covered, test):
+                trace.clause(clause.body, n_new, n_false, "dropped by the held-out split")
                 remaining &= ~covered
                 continue
+            trace.clause(clause.body, n_new, n_false, "accepted")
             clauses.append(clause)
             if problem.recursive and self._extend_known:
                 self._update_partial_definition(problem, clauses)
@@ -315,12 +339,15 @@ class FOIL:
             best = max(scored, key=lambda s: s.rank, default=None)
             max_gain = p0 * float(info(p0, n0))
             if self.determinate and (best is None or best.gain < self.determinate_ratio * max_gain):
-                if self._add_determinate_literals(problem, clause, scored):
+                added = self._add_determinate_literals(problem, clause, scored)
+                if added:
+                    self._trace.added(clause.body, added, None, clause.table, is_pos)
                     continue
             chosen = self._choose_literal(problem, clause, scored, is_pos, total, n_candidates)
             if chosen is None:
                 break
             self._add_literal(problem, clause, chosen.lit, n_candidates)
+            self._trace.added(clause.body, 1, chosen.gain, clause.table, is_pos)
             # Literals that multiply bindings without excluding a negative example
             # are how noise makes FOIL ramble; after a few, go back and stop.
             negatives = int((covered_examples(clause.table, total) & ~is_pos).sum())

@@ -109,6 +109,20 @@ def test_learn_says_when_the_time_limit_cut_it_short(capsys):
         assert json.loads(out)["timed_out"] is False
 
 
+def test_learn_verbose_reports_each_step_on_stderr(capsys):
+    code, out, err = run(capsys, "learn", "--example", "grandparent", "-vv")
+    assert code == 0
+    assert out == "grandparent(A,B) :- parent(A,C), parent(C,B).\n"
+    steps = [line for line in err.splitlines() if line.startswith("foil: ")]
+    assert steps[0].startswith("foil: grandparent/2: ")
+    assert "foil: clause 1 from " in steps[1]
+    assert any("(gain " in line for line in steps)
+    assert any(line.startswith("foil: clause 1 accepted: grandparent(A,B) :- ") for line in steps)
+    code, out, quieter = run(capsys, "learn", "--example", "grandparent", "-v")
+    assert not any("(gain " in line for line in quieter.splitlines())
+    assert any("accepted" in line for line in quieter.splitlines())
+
+
 def test_learn_target_picks_one_relation(capsys):
     with find_example("numbers").path() as path:
         code, out, err = run(capsys, "learn", str(path), "--target", "less/2")

@@ -42,6 +42,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of negative sampling")
     parser.add_argument("--save", metavar="FILE", help="also save the theory to FILE")
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no warnings")
+    parser.add_argument(
+        "-v", "--verbose", action="count", default=0,
+        help="report each clause on stderr; -vv also each literal with its gain",
+    )
     parser.set_defaults(func=run)
 
 
@@ -92,7 +96,9 @@ def run(args: argparse.Namespace) -> int:
         if not args.quiet:
             for warning in task.warnings:
                 print(f"warning: {warning}", file=sys.stderr)
-        model = FOIL(time_limit=args.time_limit, seed=args.seed, progress=progress).fit(task)
+        model = FOIL(
+            time_limit=args.time_limit, seed=args.seed, progress=progress, verbose=args.verbose
+        ).fit(task)
         theory = model.theory_
         train = theory.score(task)
         test = test_score(theory, task)

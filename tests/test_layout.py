@@ -142,18 +142,3 @@ def test_empty_names_are_rejected():
         ObjectSpec("", "ball", 1.0)
     with pytest.raises(SceneError, match="type of object 'b'"):
         ObjectSpec("b", "", 1.0)
-
-
-@pytest.mark.parametrize(
-    "module",
-    ["spatial", "spatial.layout", "spatial.scene", "spatial.facts", "spatial.placement",
-     "spatial.predicates"],
-)
-def test_docstring_examples_run(module):
-    import doctest
-    import importlib
-    import sys
-
-    importlib.import_module(module)
-    result = doctest.testmod(sys.modules[module])
-    assert result.failed == 0

@@ -636,6 +636,19 @@ class FOIL:
             raise TaskError(f"FOIL: min_accuracy must be in [0, 1], not {self.min_accuracy!r}")
         if not 0 <= self.prune_split < 1:
             raise TaskError(f"FOIL: prune_split must be in [0, 1), not {self.prune_split!r}")
+        for name in ("max_negatives", "max_tuples"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise TaskError(f"FOIL: {name} must be a positive int, not {value!r}")
+        for name in ("determinate_ratio", "max_fp_rate"):
+            value = getattr(self, name)
+            if value is not None and not 0 <= value <= 1:
+                raise TaskError(f"FOIL: {name} must be in [0, 1], not {value!r}")
+        if self.time_limit is not None and not self.time_limit >= 0:
+            raise TaskError(f"FOIL: time_limit must be >= 0 seconds or None, not "
+                            f"{self.time_limit!r}")
+        if isinstance(self.verbose, bool) or not isinstance(self.verbose, int) or self.verbose < 0:
+            raise TaskError(f"FOIL: verbose must be 0, 1 or 2, not {self.verbose!r}")
 
 
 def _near_ties_by_examples(problem, table: Table, ranked: list[Scored], is_pos) -> list[Scored]:

@@ -229,6 +229,13 @@ def test_same_seed_same_theory():
         ({"min_accuracy": 2.0}, "min_accuracy"),
         ({"prune_split": 1.0}, "prune_split"),
         ({"negatives": "some"}, "negatives"),
+        ({"max_negatives": 0}, "max_negatives"),
+        ({"max_tuples": 2.5}, "max_tuples"),
+        ({"determinate_ratio": 1.5}, "determinate_ratio"),
+        ({"max_fp_rate": -0.1}, "max_fp_rate"),
+        ({"time_limit": -1}, "time_limit"),
+        ({"time_limit": float("nan")}, "time_limit"),
+        ({"verbose": -1}, "verbose"),
     ],
 )
 def test_bad_hyperparameters(params, message):

@@ -1,7 +1,8 @@
 """Benchmark of FOIL: learning time on the shared ILP tasks, their 10x and 100x versions,
 and the FOIL 6 sample files.
 
-    python -m bench.foil [--repeats 5] [--data /work/shared/data] [--out bench/results/foil.md]
+    python -m bench.foil [--repeats 5] [--noise-seeds 10] [--data /work/shared/data]
+                         [--out bench/results/foil.md]
 
 Targets (issue 3): each shared task under 0.5 s of learning; a 10x version of
 each (10x individuals and examples, `bench.foil_tasks`) under 5 s; never slower
@@ -58,12 +59,10 @@ NOTES = """## Notes
   of exceptions on 39 examples); seeds 7 and 9: tuple-weighted gain prefers
   `parent(C,B)` / `sibling(A,D)`, literals that multiply bindings, by more
   than the one-bit near-tie margin; zendo seed 7 takes the piece's colour for
-  its neighbour's. On the 10x generated tasks with 5% of the labels flipped
-  (`FOIL().fit(flip_labels(make(10, 0), 0.05, seed))`, seeds 0-4, scored on
-  `make(10, 1)`), all 30 runs are >= 0.95 (28 at 1.000, zendo 0.993 and 0.982),
-  but the recursive ones are slow: ancestor 0.7-13.9 s and path 1.3-18.1 s CPU
-  (median 3.5 and 1.9 s), nearly all of it theory pruning, which evaluates
-  the whole recursive theory to its fixpoint for every literal it tries.
+  its neighbour's. On the 10x generated tasks, where 5% is tens of labels,
+  every run stays >= 0.95 (the noisy 10x table); the time of the recursive
+  ones there is mostly theory pruning, which evaluates the whole recursive
+  theory to its fixpoint for every literal it tries.
 """
 
 
@@ -142,6 +141,29 @@ def flip_labels(task: Task, fraction: float, seed: int) -> Task:
     return dataclasses.replace(
         task, pos=[e for e, lab in flipped if lab], neg=[e for e, lab in flipped if not lab]
     )
+
+
+def noisy_generated_table(scale: int, seeds: int, target: float) -> str:
+    """5% of the labels flipped on the generated tasks: accuracy on the clean test set,
+    clauses and CPU seconds per seed."""
+    rows, slow = [], 0
+    for name, make in sorted(GENERATORS.items()):
+        train, test = make(scale, 0), make(scale, 1)
+        cells = []
+        for seed in range(seeds):
+            _, cpu, model = timed(flip_labels(train, 0.05, seed), 1)
+            acc = model.theory_.score(test)["accuracy"]
+            slow += cpu >= target
+            shown = f"{acc:.3f}" if acc >= 0.95 else f"**{acc:.3f}**"
+            seconds = f"{cpu:.2f} s" if cpu < target else f"**{cpu:.2f} s**"
+            cells.append(f"{shown} ({len(model.theory_)}, {seconds})")
+        rows.append((name, *cells))
+    runs = len(rows) * seeds
+    return "\n".join([
+        table(("task", *(f"seed {i}" for i in range(seeds))), rows),
+        "",
+        f"{runs - slow} of {runs} runs under {target:g} s CPU.",
+    ])
 
 
 def noise_table(data: Path, seeds: int) -> str:
@@ -230,6 +252,11 @@ def main(argv: list[str] | None = None) -> int:
         "## 5% of the training labels flipped: test accuracy (clauses) per seed, target >= 0.95",
         "",
         noise_table(args.data, args.noise_seeds),
+        "",
+        "## 5% of the labels flipped on the 10x generated tasks: test accuracy (clauses, CPU s) "
+        "per seed, targets >= 0.95 and < 5 s",
+        "",
+        noisy_generated_table(10, 5, 5.0),
         "",
         NOTES,
     ]

@@ -1,4 +1,4 @@
-"""The literals FOIL may add to a clause, and the guard on recursive ones.
+"""The literals FOIL may add to a clause.
 
 A candidate uses at least one variable already in the clause; the others
 are new. Arguments respect the types of the clause's variables and the
@@ -213,48 +213,6 @@ def comparison_literals(
 def threshold_vars(problem: Problem, var_types: Sequence[str]) -> list[int]:
     """Variables of a continuous type, on which `X =< c` / `X > c` are tried."""
     return [v for v, t in enumerate(var_types) if t in problem.continuous]
-
-
-def well_ordered(
-    cols: Sequence[np.ndarray],
-    head: Sequence[int],
-    call: Sequence[int],
-    numbers: Sequence[np.ndarray | None],
-) -> bool:
-    """Do a recursive call's arguments decrease in some well-founded order?
-
-    `cols` are the binding columns after the recursive literal, `head` and
-    `call` the variables of the head and of the call at the positions where
-    the call takes an existing variable, `numbers` each position's numeric
-    values per symbol id (None for a non-numeric type). FOIL's guarantee of
-    termination: at some position the call's argument is smaller than the
-    head's on every binding -- smaller as a number on a numeric type (so the
-    recursion runs down towards its base case), and, on any other type, in
-    the order the pairs (head value -> call value) themselves form, which
-    must be acyclic so that every chain of calls is finite.
-    """
-    for h, c, values in zip(head, call, numbers, strict=True):
-        if h == c:
-            continue
-        if values is not None:
-            if np.all(values[cols[c]] < values[cols[h]]):
-                return True
-            continue
-        radix = int(max(cols[h].max(initial=0), cols[c].max(initial=0))) + 1
-        edges = np.unique(cols[h] * radix + cols[c])
-        if len(edges) and _acyclic(edges // radix, edges % radix):
-            return True
-    return False
-
-
-def _acyclic(src: np.ndarray, dst: np.ndarray) -> bool:
-    # Peel edges leaving nodes that nothing points to; a cycle is what never peels.
-    while len(src):
-        free = ~np.isin(src, dst)
-        if not free.any():
-            return False
-        src, dst = src[~free], dst[~free]
-    return True
 
 
 def literal_shape(lit: Lit, width: int) -> tuple:

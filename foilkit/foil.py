@@ -33,13 +33,15 @@ from .bindings import (
     Table,
     body_covers,
     covered_examples,
+    existence_only,
     extend,
     extension_counts,
 )
-from .candidates import literal_shape, well_ordered, without_literal
+from .candidates import literal_shape, without_literal
 from .errors import FoilkitError, TaskError
 from .gain import foil_gain, info
 from .problem import Problem, build_problem
+from .recursion import Measure, Orders, call_orders
 from .scoring import Scored, score_candidates
 from .theory import _CALL_LIMIT, Theory, clause_from_lits, derive, row_keys
 from .trace import Trace
@@ -66,6 +68,8 @@ class _Clause:
     # Candidates each literal was chosen from; 0 for determinate literals, which
     # cost nothing (FOIL 6): they only name values that the clause already fixes.
     choices: list[int] = field(default_factory=list)
+    # Where the theory's recursive literals, this clause's included, all decrease.
+    measure: Measure = field(default_factory=Measure)
 
     @property
     def bits(self) -> float:
@@ -92,7 +96,10 @@ class FOIL:
     Literals are chosen by FOIL gain. Gains within a bit of the best count as
     ties: these go to the literal that separates more examples (its gain
     counted on examples, not bindings), then to more new variables, then to
-    positive literals.
+    positive literals. A recursive literal is admitted, and kept by pruning,
+    only while one argument decreases in a well-founded order in every
+    recursive literal of the theory, so learned programs also terminate when
+    run top-down (`foilkit.recursion`).
 
     Learned: `theory_`, `n_examples_`, `seconds_`, `timed_out_`.
     """
@@ -280,6 +287,7 @@ class FOIL:
         clauses: list[_Clause] = []
         bar = _progress_bar(self.progress and not self.verbose, int(remaining.sum()))
         trace = self._trace
+        self._measure = Measure()
         while remaining.any() and len(clauses) < max_clauses and not self._out_of_time():
             active = remaining | (grow & ~problem.is_pos)
             trace.growing(int(remaining.sum()), int((grow & ~problem.is_pos).sum()))
@@ -299,7 +307,13 @@ class FOIL:
                 trace.clause(clause.body, n_new, n_false, "dropped by the held-out split")
                 remaining &= ~covered
                 continue
+            measure = self._measure_after(problem, [clause.body], problem.examples[active],
+                                          self._measure)
+            if measure is None:
+                trace.clause(clause.body, n_new, n_false, "rejected, its recursion could loop")
+                break
             trace.clause(clause.body, n_new, n_false, "accepted")
+            self._measure = measure
             clauses.append(clause)
             if problem.recursive and self._extend_known:
                 self._update_partial_definition(problem, clauses)
@@ -314,7 +328,8 @@ class FOIL:
     def _grow_clause(self, problem: Problem, active: np.ndarray) -> _Clause | None:
         """Specialise the most general clause until it covers no negative."""
         tuples = problem.examples[active]
-        clause = _Clause([], list(problem.head_types), Table.start(tuples))
+        clause = _Clause([], list(problem.head_types), Table.start(tuples),
+                         measure=self._measure.copy())
         is_pos = problem.is_pos[active]
         total = len(active)
         best_state = (len(active), 0, clause.table, 0)  # negatives covered, body length, ...
@@ -444,6 +459,8 @@ class FOIL:
 
     def _add_literal(self, problem, clause: _Clause, lit: Lit, n_candidates: int, table=None):
         width = clause.table.width
+        if lit.key == problem.target and not lit.is_comparison:
+            clause.measure.commit(self._call_orders(problem, clause.table, lit))
         clause.table = extend(problem.store, clause.table, lit) if table is None else table
         if not lit.is_comparison:
             sig = next(s for s in problem.signatures if s.key == lit.key)
@@ -463,22 +480,46 @@ class FOIL:
             problem.store.set_rows(problem.target, self._known)  # too costly to complete
 
     def _terminates(self, problem: Problem, clause: _Clause, lit: Lit) -> bool:
-        """FOIL's guard on a recursive literal: some argument it takes from the clause
-        must decrease in a well-founded order over the bindings (see `well_ordered`)."""
-        width = clause.table.width
+        """FOIL's guard on a recursive literal: some argument it takes from the clause must
+        decrease in a well-founded order over the bindings, the same argument at which
+        every recursive literal of the theory so far decreases (`foilkit.recursion`)."""
+        return bool(clause.measure.admits(self._call_orders(problem, clause.table, lit)))
+
+    def _call_orders(self, problem: Problem, table: Table, lit: Lit) -> Orders:
+        width = table.width
         new = lit.new_vars(width)
-        if new and len(clause.table) * float(len(problem.store.symbols)) ** new > _CALL_LIMIT:
-            return False  # its calls could not be evaluated: every value of a new variable
+        if new and len(table) * float(len(problem.store.symbols)) ** new > _CALL_LIMIT:
+            return {}  # its calls could not be evaluated: every value of a new variable
         pairs = [(h, a) for h, a in enumerate(lit.args) if a < width and h != a]
         if not pairs:
-            return False
+            return {}
         # Only existing variables are compared, so the rows that have some match will do.
-        table = extend(problem.store, clause.table, lit, exists=True)
+        table = extend(problem.store, table, lit, exists=True)
         numeric = problem.store.symbols.numeric
         numbers = [
             numeric if problem.head_types[h] in problem.numeric_types else None for h, _ in pairs
         ]
-        return well_ordered(table.cols, [h for h, _ in pairs], [a for _, a in pairs], numbers)
+        return call_orders(table.cols, [h for h, _ in pairs], [a for _, a in pairs], numbers)
+
+    def _measure_after(self, problem: Problem, bodies, tuples: np.ndarray,
+                       measure: Measure) -> Measure | None:
+        """`measure` narrowed by the recursive literals of `bodies` on the bindings of
+        `tuples`; None when one of them would break termination."""
+        measure = measure.copy()
+        for body in bodies:
+            if not any(lit.key == problem.target and not lit.is_comparison for lit in body):
+                continue
+            table = Table.start(tuples)
+            for lit, exists in zip(body, existence_only(body, table.width), strict=True):
+                if not len(table):
+                    break
+                if lit.key == problem.target and not lit.is_comparison:
+                    orders = measure.admits(self._call_orders(problem, table, lit))
+                    if not orders:
+                        return None
+                    measure.commit(orders)
+                table = extend(problem.store, table, lit, exists)
+        return measure
 
     # -- pruning --------------------------------------------------------------
 
@@ -496,6 +537,10 @@ class FOIL:
             fp = int((covered & neg).sum())
             return fp / max(int(covered.sum()), 1) if held_out else fp
 
+        def terminates(body: list[Lit]) -> bool:
+            return self._measure_after(problem, [body], examples[active],
+                                       self._measure) is not None
+
         body, choices = list(clause.body), list(clause.choices)
         current = errors(body)
         for i in reversed(range(len(body))):
@@ -503,7 +548,7 @@ class FOIL:
             if not trial:
                 continue
             score = errors(trial)
-            if score <= current:
+            if score <= current and terminates(trial):
                 body, choices, current = trial, choices[:i] + choices[i + 1 :], score
         clause.body, clause.choices = body, choices
         return clause
@@ -571,6 +616,12 @@ class FOIL:
                     return
                 del clauses[worst], bits[worst], bodies[worst]
 
+        def terminates(trial: list[Lit], trial_bodies: list[list[Lit]]) -> bool:
+            # Pruning a filter may let a recursive call stop decreasing.
+            if not any(lit.key == problem.target for lit in trial):
+                return True
+            return self._measure_after(problem, trial_bodies, tuples, Measure()) is not None
+
         def prune_literals(which: list[int]) -> None:
             current = cost(bodies, bits)
             for k in which:
@@ -581,8 +632,9 @@ class FOIL:
                         continue
                     choices = clause.choices[:i] + clause.choices[i + 1 :]
                     new_bits = [*bits[:k], mdl.clause_bits(choices), *bits[k + 1 :]]
-                    new = cost([*bodies[:k], trial, *bodies[k + 1 :]], new_bits)
-                    if new < current:
+                    trial_bodies = [*bodies[:k], trial, *bodies[k + 1 :]]
+                    new = cost(trial_bodies, new_bits)
+                    if new < current and terminates(trial, trial_bodies):
                         clause.body, clause.choices = trial, choices
                         bodies[k], bits[:], current = trial, new_bits, new
 

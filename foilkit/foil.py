@@ -99,7 +99,8 @@ class FOIL:
     positive literals. A recursive literal is admitted, and kept by pruning,
     only while one argument decreases in a well-founded order in every
     recursive literal of the theory, so learned programs also terminate when
-    run top-down (`foilkit.recursion`).
+    run top-down (on a type that is not numeric, while new data keep the
+    order its pairs formed; `foilkit.recursion`).
 
     Learned: `theory_`, `n_examples_`, `seconds_`, `timed_out_`.
     """

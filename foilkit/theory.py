@@ -222,12 +222,7 @@ class Theory:
             for plan in self._plans:
                 out |= body_covers(store, tuples, plan)
             return out
-        true = self._fixpoint(store, tuples)
-        return np.isin(row_keys(tuples), row_keys(true))
-
-    def _fixpoint(self, store: Store, tuples: np.ndarray) -> np.ndarray:
-        key = (self.target, self._stored_arity)
-        return derive(self._plans, key, store, tuples)
+        return proves(self._plans, (self.target, self._stored_arity), store, tuples)
 
     # -- scores and files -----------------------------------------------------
 
@@ -303,20 +298,118 @@ def derive(
     """`least_model`, computed bottom-up by the Datalog engine when it accepts the
     clauses (semi-naive: each round joins only what the last one derived), else
     top-down from the queries. Leaves `store`'s target relation set to the result."""
+    clauses = tuple(clause_from_lits(key[0], key[1], False, plan) for plan in plans)
+    rows = _bottom_up(clauses, key, store, base)
+    if rows is None:
+        return least_model(plans, key, store, queries, base)
+    store.set_rows(key, rows)
+    return rows
+
+
+def proves(
+    plans: Sequence[Sequence[Lit]],
+    key: tuple[str, int],
+    store: Store,
+    queries: np.ndarray,
+) -> np.ndarray:
+    """Boolean per query row: is it in the least model of `plans` (as `derive` finds)?
+
+    Where only that matters, not the model's rows in `derive`'s order, the
+    recursive literals' unshared variables are projected away first
+    (`_project_existentials`): the same model, often far fewer joins. Leaves
+    `store`'s target relation set to the model.
+    """
+    taken = {name for name, _ in store.facts.predicates()} | {key[0]}
+    rows = _bottom_up(_project_existentials(plans, key, taken), key, store, None)
+    if rows is None:
+        # Head variables no body literal binds range over the active domain, as the
+        # queries' values do top-down in `least_model`.
+        domain = _fresh_name(f"{key[0]}_domain", taken)
+        bound = [_bind_head(plan, key[1], domain) for plan in plans]
+        extra = {(domain, 1): _active_domain(store, queries)[:, None]}
+        rows = _bottom_up(_project_existentials(bound, key, taken), key, store, None, extra)
+    if rows is None:
+        rows = least_model(plans, key, store, queries)
+    else:
+        store.set_rows(key, rows)
+    return np.isin(row_keys(queries), row_keys(rows))
+
+
+def _bind_head(plan: Sequence[Lit], arity: int, domain: str) -> list[Lit]:
+    """`plan` with a `domain` literal for each head variable that no relation literal
+    and no `=` binds."""
+    bound = {
+        a for lit in plan if not lit.negated and (lit.pred == "=" or not lit.is_comparison)
+        for a in lit.args
+    }
+    return [Lit(domain, (v,)) for v in range(arity) if v not in bound] + list(plan)
+
+
+def _fresh_name(stem: str, taken: set[str]) -> str:
+    n = 1
+    while f"{stem}_{n}" in taken:
+        n += 1
+    taken.add(f"{stem}_{n}")
+    return f"{stem}_{n}"
+
+
+def _bottom_up(
+    clauses, key, store: Store, base: np.ndarray | None, extra: dict | None = None
+) -> np.ndarray | None:
+    """The target's rows in the Datalog engine's model (over `store`'s facts, `extra`
+    relations and `base` target rows), None when it refuses the clauses."""
     from .datalog import evaluate
 
-    clauses = tuple(clause_from_lits(key[0], key[1], False, plan) for plan in plans)
     facts = store.facts.copy()
+    for name, rows in (extra or {}).items():
+        facts.add_rows(name, rows)
     if base is not None and len(base):
         facts.add_rows(key, base)
     facts.declare(*key)
     try:
         rows = evaluate(Program(clauses), facts).relation(*key)
     except FoilkitError:
-        return least_model(plans, key, store, queries, base)
-    rows = np.asarray(rows, dtype=np.int64)
-    store.set_rows(key, rows)
-    return rows
+        return None
+    return np.asarray(rows, dtype=np.int64)
+
+
+def _project_existentials(
+    plans: Sequence[Sequence[Lit]], key: tuple[str, int], taken: set[str]
+) -> tuple[Clause, ...]:
+    """The clauses of `plans` for `key`, each recursive literal with variables that
+    occur nowhere else in its clause read through a projection of the target.
+
+    `t(A,B) :- e(A,C), t(C,B), t(D,A).` becomes `t(A,B) :- e(A,C), t(C,B),
+    t_exists_1(A).` with `t_exists_1(A) :- t(B,A).` (new predicate names avoid
+    `taken`). The target's least model is the same; a semi-naive round then
+    joins each new value of A once, not once per new `t(D,A)` (with D ranging
+    over everything, that multiplies a round's joins by the size of the domain).
+    """
+    arity = key[1]
+    names: dict[tuple[int, ...], str] = {}
+    clauses = []
+    for plan in plans:
+        body = []
+        for i, lit in enumerate(plan):
+            if lit.key != key or lit.is_comparison:
+                body.append(lit)
+                continue
+            elsewhere = {a for j, other in enumerate(plan) if j != i for a in other.args}
+            hidden = {a for a in lit.args if a >= arity and a not in elsewhere}
+            kept = list(dict.fromkeys(a for a in lit.args if a not in hidden))
+            if not hidden or not kept:
+                body.append(lit)
+                continue
+            order = kept + list(dict.fromkeys(a for a in lit.args if a in hidden))
+            pattern = tuple(order.index(a) for a in lit.args)
+            if pattern not in names:
+                names[pattern] = name = _fresh_name(f"{key[0]}_exists", taken)
+                clauses.append(
+                    clause_from_lits(name, len(kept), False, [Lit(key[0], pattern)])
+                )
+            body.append(Lit(names[pattern], tuple(kept)))
+        clauses.append(clause_from_lits(key[0], arity, False, body))
+    return tuple(clauses)
 
 
 def least_model(
@@ -338,46 +431,42 @@ def least_model(
     domain = _active_domain(store, queries)
     radix = len(store.symbols) + 1
     base = np.empty((0, key[1]), dtype=np.int64) if base is None else _unique_rows(base)
+    # Queries stay in order of arrival (a query's index is its id, so the prefixes
+    # below, which never change, are kept across rounds); `seen` holds their keys
+    # sorted, for membership.
     queries = _unique_rows(np.concatenate([queries, base]))
-    seen = _keys(queries, radix)
-    order = np.argsort(seen)
-    seen = seen[order]
-    queries = queries[order]
-    proved = np.isin(seen, _keys(base, radix))
-    # Queries keep the id of their arrival (`ids`, per sorted position) so that the
-    # prefixes below, which never change, can be kept across rounds.
-    ids = np.arange(len(queries))
+    arrival = _keys(queries, radix)
+    seen = np.sort(arrival)
+    proved = np.isin(arrival, _keys(base, radix))
     prefixes = [_Prefix(plan, key) for plan in plans]
     for prefix in prefixes:
-        prefix.add(store, queries[~proved], ids[~proved])
+        prefix.add(store, queries[~proved], np.flatnonzero(~proved))
+    expanded: dict[tuple[int, int], np.ndarray] = {}
     loaded = None
     while True:
         grew = False
         calls = []
         # Proved queries stay proved (no negated recursion), so only open ones are run.
-        open_idx = np.flatnonzero(~proved)
-        is_open = np.zeros(len(queries), dtype=bool)
-        is_open[ids[open_idx]] = True
-        position = np.empty(len(queries), dtype=np.int64)
-        position[ids] = np.arange(len(queries))
-        for prefix in prefixes:
+        is_open = ~proved
+        open_idx = np.flatnonzero(is_open)
+        for p, prefix in enumerate(prefixes):
             if prefix.rest is None:
-                hit = open_idx[prefix.holds[ids[open_idx]]]
+                hit = open_idx[prefix.holds[open_idx]]
             else:
                 if loaded is None or loaded != int(proved.sum()):
                     # Proved only grows, so an equal count is an equal relation.
                     store.set_rows(key, queries[proved])
                     loaded = int(proved.sum())
                 table = prefix.table.select_origins(is_open)
-                for lit, exists in prefix.rest:
+                for j, (lit, exists) in enumerate(prefix.rest):
                     if lit.key == key and not lit.is_comparison:
-                        calls.append(_call_tuples(table, lit, domain))
+                        calls.append(_call_tuples(table, lit, domain, expanded, (p, j), radix))
                     if not len(table):
                         break
                     table = extend(store, table, lit, exists, _CALL_LIMIT)
                 reached = np.zeros(len(queries), dtype=bool)
                 reached[table.origin] = True
-                hit = position[reached]
+                hit = np.flatnonzero(reached)
             if len(hit) and not proved[hit].all():
                 proved[hit] = True
                 grew = True
@@ -391,14 +480,13 @@ def least_model(
                 added_ids = np.arange(len(queries), len(queries) + len(added))
                 for prefix in prefixes:
                     prefix.add(store, added, added_ids)
-                seen = np.concatenate([seen, new_keys[fresh]])
+                seen = np.sort(np.concatenate([seen, new_keys[fresh]]))
+                arrival = np.concatenate([arrival, new_keys[fresh]])
                 queries = np.concatenate([queries, added])
-                ids = np.concatenate([ids, added_ids])
                 proved = np.concatenate([proved, np.zeros(len(added), dtype=bool)])
-                order = np.argsort(seen)
-                seen, queries, proved, ids = seen[order], queries[order], proved[order], ids[order]
         if not grew:
-            true = queries[proved]
+            # In key order, whatever order the queries arrived in.
+            true = queries[proved][np.argsort(arrival[proved])]
             store.set_rows(key, true)
             return true
 
@@ -502,20 +590,41 @@ def _active_domain(store: Store, tuples: np.ndarray) -> np.ndarray:
     return np.unique(np.concatenate(parts))
 
 
-def _call_tuples(table: Table, lit: Lit, domain: np.ndarray) -> np.ndarray:
-    """The recursive call's argument tuples; unbound arguments range over the domain."""
+def _call_tuples(
+    table: Table,
+    lit: Lit,
+    domain: np.ndarray,
+    expanded: dict[tuple[int, int], np.ndarray],
+    where: tuple[int, int],
+    radix: int,
+) -> np.ndarray:
+    """The recursive call's argument tuples; unbound arguments range over the domain.
+
+    A call with unbound arguments is expanded once per distinct bound part:
+    `expanded[where]` keeps (sorted keys of) the bound parts expanded already,
+    whose calls are queries from then on.
+    """
     width = table.width
     if not len(table):
         return np.empty((0, len(lit.args)), dtype=np.int64)
     free = sorted({a for a in lit.args if a >= width})
     zeros = np.zeros(len(table), dtype=np.int64)
     base = _unique_rows(np.stack([table.cols[a] if a < width else zeros for a in lit.args], axis=1))
+    if not free:
+        return base
     if len(base) * float(len(domain)) ** len(free) > _CALL_LIMIT:
         raise FoilkitError(
             f"recursive literal {lit.pred}/{len(lit.args)} has {len(free)} unbound "
             f"argument(s) over {len(domain)} constants for {len(base)} calls: too many to "
             "evaluate; bind them by an earlier literal"
         )
+    keys = _keys(base, radix)
+    done = expanded.get(where)
+    if done is not None:
+        fresh = ~_sorted_member(keys, done)
+        base, keys = base[fresh], keys[fresh]
+        keys = np.concatenate([done, keys])
+    expanded[where] = np.sort(keys)
     for var in free:
         positions = [j for j, a in enumerate(lit.args) if a == var]
         grown = np.repeat(base, len(domain), axis=0)

@@ -316,33 +316,17 @@ def proves(
 
     Where only that matters, not the model's rows in `derive`'s order, the
     recursive literals' unshared variables are projected away first
-    (`_project_existentials`): the same model, often far fewer joins. Leaves
-    `store`'s target relation set to the model.
+    (`_project_existentials`): the same model, often far fewer joins. Raises
+    FoilkitError where `derive` does (clauses the engine refuses and that are too
+    costly top-down). Leaves `store`'s target relation set to the model.
     """
     taken = {name for name, _ in store.facts.predicates()} | {key[0]}
     rows = _bottom_up(_project_existentials(plans, key, taken), key, store, None)
-    if rows is None:
-        # Head variables no body literal binds range over the active domain, as the
-        # queries' values do top-down in `least_model`.
-        domain = _fresh_name(f"{key[0]}_domain", taken)
-        bound = [_bind_head(plan, key[1], domain) for plan in plans]
-        extra = {(domain, 1): _active_domain(store, queries)[:, None]}
-        rows = _bottom_up(_project_existentials(bound, key, taken), key, store, None, extra)
     if rows is None:
         rows = least_model(plans, key, store, queries)
     else:
         store.set_rows(key, rows)
     return np.isin(row_keys(queries), row_keys(rows))
-
-
-def _bind_head(plan: Sequence[Lit], arity: int, domain: str) -> list[Lit]:
-    """`plan` with a `domain` literal for each head variable that no relation literal
-    and no `=` binds."""
-    bound = {
-        a for lit in plan if not lit.negated and (lit.pred == "=" or not lit.is_comparison)
-        for a in lit.args
-    }
-    return [Lit(domain, (v,)) for v in range(arity) if v not in bound] + list(plan)
 
 
 def _fresh_name(stem: str, taken: set[str]) -> str:
@@ -353,16 +337,11 @@ def _fresh_name(stem: str, taken: set[str]) -> str:
     return f"{stem}_{n}"
 
 
-def _bottom_up(
-    clauses, key, store: Store, base: np.ndarray | None, extra: dict | None = None
-) -> np.ndarray | None:
-    """The target's rows in the Datalog engine's model (over `store`'s facts, `extra`
-    relations and `base` target rows), None when it refuses the clauses."""
+def _bottom_up(clauses, key, store: Store, base: np.ndarray | None) -> np.ndarray | None:
+    """The target's rows in the Datalog engine's model, None when it refuses the clauses."""
     from .datalog import evaluate
 
     facts = store.facts.copy()
-    for name, rows in (extra or {}).items():
-        facts.add_rows(name, rows)
     if base is not None and len(base):
         facts.add_rows(key, base)
     facts.declare(*key)

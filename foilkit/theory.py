@@ -558,8 +558,31 @@ def row_keys(rows: np.ndarray) -> np.ndarray:
     return rows.view(np.dtype((np.void, 8 * rows.shape[1]))).ravel()
 
 
+# Key spaces (radix ** width) small enough to deduplicate rows through a flag per key.
+_FLAGS_LIMIT = 1 << 22
+
+
 def _unique_rows(rows: np.ndarray) -> np.ndarray:
-    return unique_rows(np.asarray(rows, dtype=np.int64))
+    """Sorted unique rows; through a flag per possible row where the ids span few keys
+    (no sort: the calls `least_model` deduplicates each round are many, the keys few)."""
+    rows = np.asarray(rows, dtype=np.int64)
+    width = rows.shape[1]
+    if not len(rows) or not width or int(rows.min()) < 0:
+        return unique_rows(rows)
+    radix = int(rows.max()) + 1
+    if radix**width > _FLAGS_LIMIT or len(rows) * 4 < radix**width:
+        return unique_rows(rows)
+    keys = rows[:, 0].copy()
+    for c in range(1, width):
+        keys *= radix
+        keys += rows[:, c]
+    flags = np.zeros(radix**width, dtype=bool)
+    flags[keys] = True
+    keys = np.flatnonzero(flags)
+    out = np.empty((len(keys), width), dtype=np.int64)
+    for c in reversed(range(width)):
+        keys, out[:, c] = np.divmod(keys, radix)
+    return out
 
 
 def _active_domain(store: Store, tuples: np.ndarray) -> np.ndarray:

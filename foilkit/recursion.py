@@ -1,13 +1,16 @@
-"""Termination of learned recursion: every recursive call decreases one measure.
+"""Termination of learned recursion: every chain of recursive calls is finite.
 
 FOIL admits a recursive literal only when some argument it passes is smaller
-than the head's, in a well-founded order, on every binding; and across the
-whole definition the same argument must decrease in every recursive literal
-(Cameron-Jones and Quinlan 1993), so that any chain of calls, through any of
-the clauses, is finite and the printed program also terminates when it is
-run top-down. On a numeric type the order is `<`; on any other it is the
-order the pairs (head value -> call value) form, which must stay acyclic as
-the pairs of the definition's literals accumulate.
+than the head's, in a well-founded order, on every binding, and it keeps the
+definition's recursive literals consistent with one another (Cameron-Jones
+and Quinlan 1993), so that any chain of calls, through any of the clauses,
+is finite and the printed program also terminates when run top-down. Here
+the literals must share a lexicographic measure: an order of argument
+positions such that each literal, at the first position where it does not
+pass the head's own variable, passes a smaller value. On a numeric type
+smaller means `<`; on any other it is the order the pairs (head value ->
+call value) form, which must stay acyclic as the pairs of all the literals
+decreasing there accumulate.
 
     >>> import numpy as np
     >>> cols = [np.array([3, 2]), np.array([2, 1])]  # head value, call value
@@ -15,7 +18,7 @@ the pairs of the definition's literals accumulate.
     [0]
     >>> m = Measure()
     >>> m.commit(call_orders(cols, [0], [1], [None]))
-    >>> bool(m.admits(call_orders([np.array([1]), np.array([3])], [0], [1], [None])))
+    >>> m.admits(call_orders([np.array([1]), np.array([3])], [0], [1], [None]))
     False
 """
 
@@ -25,8 +28,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-# Head position -> the (head value, call value) pairs of its order, or None for `<`.
-Orders = dict[int, np.ndarray | None]
+# Head position -> how the call's argument there compares with the head's: SAME (the
+# head's own variable), None (smaller as a number), or the (head value, call value)
+# pairs of an acyclic order.
+Orders = dict[int, "np.ndarray | None | str"]
+SAME = "same"
 
 
 def call_orders(
@@ -35,60 +41,80 @@ def call_orders(
     call: Sequence[int],
     numbers: Sequence[np.ndarray | None],
 ) -> Orders:
-    """The head positions at which a recursive call's argument decreases on every binding.
+    """How a recursive call's arguments compare with the head's on every binding.
 
     `cols` are the binding columns with the call's variables bound; `head` the
     head positions where the call takes an existing variable and `call` those
     variables; `numbers` each position's numeric value per symbol id, or None
-    for a type that is not numeric.
+    for a type that is not numeric. Positions where the argument is neither
+    the same nor smaller are left out.
     """
     out: Orders = {}
     for h, c, values in zip(head, call, numbers, strict=True):
         if h == c:
-            continue
-        if values is not None:
+            out[h] = SAME
+        elif values is not None:
             if np.all(values[cols[c]] < values[cols[h]]):
                 out[h] = None
-            continue
-        pairs = np.unique(np.stack([cols[h], cols[c]], axis=1), axis=0)
-        if len(pairs) and _acyclic(pairs[:, 0], pairs[:, 1]):
-            out[h] = pairs
+        else:
+            pairs = np.unique(np.stack([cols[h], cols[c]], axis=1), axis=0)
+            if len(pairs) and _acyclic(pairs[:, 0], pairs[:, 1]):
+                out[h] = pairs
     return out
 
 
+def decreases(orders: Orders) -> bool:
+    """Does the call pass a smaller value at some position?"""
+    return any(o is not SAME for o in orders.values())
+
+
+def lexicographic(literals: Sequence[Orders]) -> bool:
+    """Is there an order of positions that every literal decreases lexicographically?
+
+    Greedy and complete for this form: any position at which every remaining
+    literal is the same or smaller, and some is smaller (their pairs acyclic
+    together), may come next, and the literals smaller there are done.
+    """
+    left = [o for o in literals]
+    used: set[int] = set()
+    while left:
+        for pos in sorted({p for o in left for p in o} - used):
+            if any(pos not in o for o in left):
+                continue
+            smaller = [o for o in left if o[pos] is not SAME]
+            if not smaller:
+                continue
+            pairs = [o[pos] for o in smaller if o[pos] is not None]
+            if pairs:
+                both = np.unique(np.concatenate(pairs), axis=0)
+                if not _acyclic(both[:, 0], both[:, 1]):
+                    continue
+            used.add(pos)
+            left = [o for o in left if o[pos] is SAME]
+            break
+        else:
+            return False
+    return True
+
+
 class Measure:
-    """The positions that still decrease in every recursive literal admitted so far."""
+    """The recursive literals admitted so far, which must share a lexicographic measure."""
 
     def __init__(self) -> None:
-        self._orders: Orders | None = None  # None: no recursive literal yet
+        self._literals: list[Orders] = []
 
     def copy(self) -> Measure:
         other = Measure()
-        other._orders = None if self._orders is None else dict(self._orders)
+        other._literals = list(self._literals)
         return other
 
-    def admits(self, orders: Orders) -> Orders:
-        """The positions of `orders` that keep the measure well founded, with the
-        pairs merged; empty when the literal would break termination."""
-        if self._orders is None:
-            return dict(orders)
-        out: Orders = {}
-        for pos, pairs in orders.items():
-            if pos not in self._orders:
-                continue
-            have = self._orders[pos]
-            if pairs is None or have is None:
-                if pairs is None and have is None:
-                    out[pos] = None
-                continue
-            both = np.unique(np.concatenate([have, pairs]), axis=0)
-            if _acyclic(both[:, 0], both[:, 1]):
-                out[pos] = both
-        return out
+    def admits(self, orders: Orders) -> bool:
+        """Would a recursive literal comparing so keep every chain of calls finite?"""
+        return decreases(orders) and lexicographic([*self._literals, orders])
 
     def commit(self, orders: Orders) -> None:
-        """Narrow the measure to a literal it admits."""
-        self._orders = self.admits(orders)
+        """Add a literal that `admits` accepted."""
+        self._literals.append(orders)
 
 
 def _acyclic(src: np.ndarray, dst: np.ndarray) -> bool:

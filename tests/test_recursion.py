@@ -1,10 +1,10 @@
-"""The termination guard: one argument decreases in every recursive literal of a theory."""
+"""The termination guard: the theory's recursive literals share a lexicographic measure."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from foilkit.recursion import Measure, call_orders
+from foilkit.recursion import SAME, Measure, call_orders, lexicographic
 
 VALUES = np.arange(10, dtype=float)  # symbol id i is the number i
 
@@ -24,25 +24,34 @@ def test_other_types_need_acyclic_pairs():
     assert orders([1, 2, 3], [2, 3, 1], numeric=False) == {}
 
 
-def test_a_head_variable_passed_at_its_own_position_never_decreases():
+def test_the_head_variable_at_its_own_position_is_the_same_not_smaller():
     cols = [np.array([5]), np.array([4])]
-    assert call_orders(cols, head=[0, 1], call=[0, 1], numbers=[VALUES, VALUES]) == {}
+    assert call_orders(cols, head=[0, 1], call=[0, 1], numbers=[VALUES, VALUES]) == {
+        0: SAME, 1: SAME,
+    }
+    assert not Measure().admits({0: SAME, 1: SAME})
 
 
-def test_every_recursive_literal_must_decrease_at_one_shared_position():
+def test_literals_that_decrease_different_arguments_alone_could_alternate_forever():
+    # f(A,B) calls f(A-1, anything) and f(anything, B-1): (5,5) -> (4,9) -> (9,8) -> ...
     m = Measure()
-    assert m.admits({0: None, 1: None}) == {0: None, 1: None}
     m.commit({0: None})
-    # A second literal that only decreases the other argument could alternate with
-    # the first forever: (5,5) -> (4,9) -> (9,8) -> (8,9) ...
-    assert m.admits({1: None}) == {}
-    assert m.admits({0: None, 1: None}) == {0: None}
+    assert not m.admits({1: None})
+    assert m.admits({0: None, 1: None})
+
+
+def test_a_lexicographic_measure_admits_calls_that_keep_an_argument():
+    # f(A,B) calls f(anything, B-1) and f(A-1, B): (B, A) decreases lexicographically.
+    m = Measure()
+    m.commit({1: None})
+    assert m.admits({0: None, 1: SAME})
+    assert lexicographic([{1: None}, {0: None, 1: SAME}, {0: SAME, 1: None}])
+    assert not lexicographic([{0: None, 1: SAME}, {0: SAME, 1: None}, {1: SAME}])
 
 
 def test_pairs_accumulate_across_literals_and_must_stay_acyclic():
     m = Measure()
-    first = orders([3, 2], [2, 1], numeric=False)
-    m.commit(first)
+    m.commit(orders([3, 2], [2, 1], numeric=False))
     assert m.admits(orders([1], [0], numeric=False))  # 3 > 2 > 1 > 0
     assert not m.admits(orders([1], [3], numeric=False))  # 3 > 2 > 1 > 3
 
@@ -51,5 +60,5 @@ def test_a_copy_does_not_share_what_is_committed():
     m = Measure()
     trial = m.copy()
     trial.commit({0: None})
-    assert m.admits({1: None}) == {1: None}
-    assert trial.admits({1: None}) == {}
+    assert m.admits({1: None})
+    assert not trial.admits({1: None})

@@ -43,7 +43,7 @@ from .gain import foil_gain, info
 from .problem import Problem, build_problem
 from .recursion import Measure, Orders, call_orders
 from .scoring import Scored, score_candidates
-from .theory import _CALL_LIMIT, Theory, clause_from_lits, derive, row_keys
+from .theory import _CALL_LIMIT, Theory, clause_from_lits, derive, proves, row_keys
 from .trace import Trace
 
 # Chosen literals in a row that may leave the negative examples covered unchanged.
@@ -97,10 +97,11 @@ class FOIL:
     ties: these go to the literal that separates more examples (its gain
     counted on examples, not bindings), then to more new variables, then to
     positive literals. A recursive literal is admitted, and kept by pruning,
-    only while one argument decreases in a well-founded order in every
-    recursive literal of the theory, so learned programs also terminate when
-    run top-down (on a type that is not numeric, while new data keep the
-    order its pairs formed; `foilkit.recursion`).
+    only while all the theory's recursive literals decrease one lexicographic
+    measure of the arguments, each position in a well-founded order, so
+    learned programs also terminate when run top-down (on a type that is not
+    numeric, while new data keep the order its pairs formed;
+    `foilkit.recursion`).
 
     Learned: `theory_`, `n_examples_`, `seconds_`, `timed_out_`.
     """
@@ -482,17 +483,17 @@ class FOIL:
 
     def _terminates(self, problem: Problem, clause: _Clause, lit: Lit) -> bool:
         """FOIL's guard on a recursive literal: some argument it takes from the clause must
-        decrease in a well-founded order over the bindings, the same argument at which
-        every recursive literal of the theory so far decreases (`foilkit.recursion`)."""
-        return bool(clause.measure.admits(self._call_orders(problem, clause.table, lit)))
+        decrease in a well-founded order over the bindings, in a lexicographic measure that
+        every recursive literal of the theory so far decreases too (`foilkit.recursion`)."""
+        return clause.measure.admits(self._call_orders(problem, clause.table, lit))
 
     def _call_orders(self, problem: Problem, table: Table, lit: Lit) -> Orders:
         width = table.width
         new = lit.new_vars(width)
         if new and len(table) * float(len(problem.store.symbols)) ** new > _CALL_LIMIT:
             return {}  # its calls could not be evaluated: every value of a new variable
-        pairs = [(h, a) for h, a in enumerate(lit.args) if a < width and h != a]
-        if not pairs:
+        pairs = [(h, a) for h, a in enumerate(lit.args) if a < width]
+        if all(h == a for h, a in pairs):
             return {}
         # Only existing variables are compared, so the rows that have some match will do.
         table = extend(problem.store, table, lit, exists=True)
@@ -515,8 +516,8 @@ class FOIL:
                 if not len(table):
                     break
                 if lit.key == problem.target and not lit.is_comparison:
-                    orders = measure.admits(self._call_orders(problem, table, lit))
-                    if not orders:
+                    orders = self._call_orders(problem, table, lit)
+                    if not measure.admits(orders):
                         return None
                     measure.commit(orders)
                 table = extend(problem.store, table, lit, exists)
@@ -571,8 +572,7 @@ class FOIL:
 
         def covered_by(bodies: list[list[Lit]]) -> np.ndarray:
             if recursive:
-                proved = derive(bodies, problem.target, judge, tuples)
-                return np.isin(row_keys(tuples), row_keys(proved))
+                return proves(bodies, problem.target, judge, tuples)
             covered = np.zeros(len(tuples), bool)
             for body in bodies:
                 covered |= body_covers(judge, tuples, body)

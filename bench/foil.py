@@ -60,9 +60,12 @@ NOTES = """## Notes
   `parent(C,B)` / `sibling(A,D)`, literals that multiply bindings, by more
   than the one-bit near-tie margin; zendo seed 7 takes the piece's colour for
   its neighbour's. On the 10x generated tasks, where 5% is tens of labels,
-  every run stays >= 0.95 (the noisy 10x table); the time of the recursive
-  ones there is mostly theory pruning, which evaluates the whole recursive
-  theory to its fixpoint for every literal it tries.
+  every run stays >= 0.95 (the noisy 10x table), but 3 of the 30 runs of the
+  recursive tasks take 5.8-8.1 s, over the 5 s that the clean 10x tasks meet
+  (up to 25 s and 66 s earlier in this session): their time is theory
+  pruning, mostly trials that leave a head variable unbound, which the
+  Datalog engine refuses, so the theory is evaluated top-down with calls
+  over the whole active domain (`results/foil_noise_speed.md`).
 """
 
 

@@ -33,7 +33,6 @@ from .bindings import (
     Table,
     body_covers,
     covered_examples,
-    existence_only,
     extend,
     extension_counts,
 )
@@ -41,9 +40,10 @@ from .candidates import literal_shape, without_literal
 from .errors import FoilkitError, TaskError
 from .gain import foil_gain, info
 from .problem import Problem, build_problem
-from .recursion import Measure, Orders, call_orders
+from .pruning import prune_theory
+from .recursion import Measure, literal_orders, measure_after
 from .scoring import Scored, score_candidates
-from .theory import _CALL_LIMIT, Theory, clause_from_lits, derive, proves, row_keys
+from .theory import Theory, clause_from_lits, derive, row_keys
 from .trace import Trace
 
 # Chosen literals in a row that may leave the negative examples covered unchanged.
@@ -239,7 +239,7 @@ class FOIL:
     def _cover_and_prune(self, problem: Problem, grow, test, max_clauses: int) -> list[_Clause]:
         clauses = self._cover(problem, grow, test, max_clauses)
         if self.prune and self.mdl and self.prune_split == 0:
-            clauses = self._prune_theory(problem, clauses, grow)
+            clauses = prune_theory(problem, clauses, grow)
         if self._trace.level:
             cost = self._theory_cost(problem, clauses, grow)
             self._trace.theory("after pruning", [c.body for c in clauses], cost)
@@ -309,7 +309,7 @@ class FOIL:
                 trace.clause(clause.body, n_new, n_false, "dropped by the held-out split")
                 remaining &= ~covered
                 continue
-            measure = self._measure_after(problem, [clause.body], problem.examples[active],
+            measure = measure_after(problem, [clause.body], problem.examples[active],
                                           self._measure)
             if measure is None:
                 trace.clause(clause.body, n_new, n_false, "rejected, its recursion could loop")
@@ -462,7 +462,7 @@ class FOIL:
     def _add_literal(self, problem, clause: _Clause, lit: Lit, n_candidates: int, table=None):
         width = clause.table.width
         if lit.key == problem.target and not lit.is_comparison:
-            clause.measure.commit(self._call_orders(problem, clause.table, lit))
+            clause.measure.commit(literal_orders(problem, clause.table, lit))
         clause.table = extend(problem.store, clause.table, lit) if table is None else table
         if not lit.is_comparison:
             sig = next(s for s in problem.signatures if s.key == lit.key)
@@ -485,43 +485,7 @@ class FOIL:
         """FOIL's guard on a recursive literal: some argument it takes from the clause must
         decrease in a well-founded order over the bindings, in a lexicographic measure that
         every recursive literal of the theory so far decreases too (`foilkit.recursion`)."""
-        return clause.measure.admits(self._call_orders(problem, clause.table, lit))
-
-    def _call_orders(self, problem: Problem, table: Table, lit: Lit) -> Orders:
-        width = table.width
-        new = lit.new_vars(width)
-        if new and len(table) * float(len(problem.store.symbols)) ** new > _CALL_LIMIT:
-            return {}  # its calls could not be evaluated: every value of a new variable
-        pairs = [(h, a) for h, a in enumerate(lit.args) if a < width]
-        if all(h == a for h, a in pairs):
-            return {}
-        # Only existing variables are compared, so the rows that have some match will do.
-        table = extend(problem.store, table, lit, exists=True)
-        numeric = problem.store.symbols.numeric
-        numbers = [
-            numeric if problem.head_types[h] in problem.numeric_types else None for h, _ in pairs
-        ]
-        return call_orders(table.cols, [h for h, _ in pairs], [a for _, a in pairs], numbers)
-
-    def _measure_after(self, problem: Problem, bodies, tuples: np.ndarray,
-                       measure: Measure) -> Measure | None:
-        """`measure` narrowed by the recursive literals of `bodies` on the bindings of
-        `tuples`; None when one of them would break termination."""
-        measure = measure.copy()
-        for body in bodies:
-            if not any(lit.key == problem.target and not lit.is_comparison for lit in body):
-                continue
-            table = Table.start(tuples)
-            for lit, exists in zip(body, existence_only(body, table.width), strict=True):
-                if not len(table):
-                    break
-                if lit.key == problem.target and not lit.is_comparison:
-                    orders = self._call_orders(problem, table, lit)
-                    if not measure.admits(orders):
-                        return None
-                    measure.commit(orders)
-                table = extend(problem.store, table, lit, exists)
-        return measure
+        return clause.measure.admits(literal_orders(problem, clause.table, lit))
 
     # -- pruning --------------------------------------------------------------
 
@@ -540,7 +504,7 @@ class FOIL:
             return fp / max(int(covered.sum()), 1) if held_out else fp
 
         def terminates(body: list[Lit]) -> bool:
-            return self._measure_after(problem, [body], examples[active],
+            return measure_after(problem, [body], examples[active],
                                        self._measure) is not None
 
         body, choices = list(clause.body), list(clause.choices)
@@ -554,102 +518,6 @@ class FOIL:
                 body, choices, current = trial, choices[:i] + choices[i + 1 :], score
         clause.body, clause.choices = body, choices
         return clause
-
-    def _prune_theory(self, problem: Problem, clauses: list[_Clause], grow: np.ndarray):
-        """Remove literals while that shortens the theory's total encoding, then clauses
-        that are redundant or do not pay for themselves.
-
-        A recursive theory is judged by its own least fixpoint, not by the
-        partial definition, so that a base case is never pruned away.
-        """
-        tuples = problem.examples[grow]
-        is_pos = problem.is_pos[grow]
-        recursive = problem.recursive and any(
-            lit.key == problem.target for c in clauses for lit in c.body
-        )
-        saved = problem.store.rows(problem.target)
-        judge = Store(problem.store.facts)
-
-        def covered_by(bodies: list[list[Lit]]) -> np.ndarray:
-            if recursive:
-                return proves(bodies, problem.target, judge, tuples)
-            covered = np.zeros(len(tuples), bool)
-            for body in bodies:
-                covered |= body_covers(judge, tuples, body)
-            return covered
-
-        def cost(bodies: list[list[Lit]], bits: list[float]) -> float:
-            try:
-                covered = covered_by(bodies)
-            except FoilkitError:
-                return math.inf  # a theory too costly to evaluate is never preferred
-            fp = int((covered & ~is_pos).sum())
-            fn = int((~covered & is_pos).sum())
-            ncov = int(covered.sum())
-            return mdl.theory_bits(bits, ncov, fp, len(tuples) - ncov, fn)
-
-        bodies = [list(c.body) for c in clauses]
-        bits = [c.bits for c in clauses]
-
-        def drop_clauses() -> None:
-            # A clause goes when the theory does as well without it, or when it costs
-            # more bits than listing the positives only it covers (FOIL's yardstick).
-            while clauses:
-                try:
-                    full = covered_by(bodies)
-                except FoilkitError:
-                    return
-                errors = int((full != is_pos).sum())
-                worst, worst_excess = None, 0.0
-                for k in range(len(clauses)):
-                    try:
-                        rest = covered_by(bodies[:k] + bodies[k + 1 :])
-                    except FoilkitError:
-                        continue
-                    if int((rest != is_pos).sum()) <= errors:
-                        worst = k
-                        break
-                    only = int((full & ~rest & is_pos).sum())
-                    excess = bits[k] - mdl.explicit_bits(only, len(tuples))
-                    if excess > worst_excess:
-                        worst, worst_excess = k, excess
-                if worst is None:
-                    return
-                del clauses[worst], bits[worst], bodies[worst]
-
-        def terminates(trial: list[Lit], trial_bodies: list[list[Lit]]) -> bool:
-            # Pruning a filter may let a recursive call stop decreasing.
-            if not any(lit.key == problem.target for lit in trial):
-                return True
-            return self._measure_after(problem, trial_bodies, tuples, Measure()) is not None
-
-        def prune_literals(which: list[int]) -> None:
-            current = cost(bodies, bits)
-            for k in which:
-                clause = clauses[k]
-                for i in reversed(range(len(clause.body))):
-                    trial = without_literal(clause.body, i, len(problem.head_types))
-                    if not trial:
-                        continue
-                    choices = clause.choices[:i] + clause.choices[i + 1 :]
-                    new_bits = [*bits[:k], mdl.clause_bits(choices), *bits[k + 1 :]]
-                    trial_bodies = [*bodies[:k], trial, *bodies[k + 1 :]]
-                    new = cost(trial_bodies, new_bits)
-                    if new < current and terminates(trial, trial_bodies):
-                        clause.body, clause.choices = trial, choices
-                        bodies[k], bits[:], current = trial, new_bits, new
-
-        # Each literal trial evaluates the whole theory (to its fixpoint when it is
-        # recursive), so the clauses that are going to go are dropped before the
-        # others are pruned; recursive clauses are pruned first, since they may only
-        # pay for themselves once pruned.
-        prune_literals([k for k, body in enumerate(bodies)
-                        if any(lit.key == problem.target for lit in body)])
-        drop_clauses()
-        prune_literals(list(range(len(clauses))))
-        drop_clauses()
-        problem.store.set_rows(problem.target, saved)
-        return clauses
 
     # -- helpers --------------------------------------------------------------
 

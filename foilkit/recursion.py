@@ -28,6 +28,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .bindings import Lit, Table, existence_only, extend
+from .theory import _CALL_LIMIT
+
 # Head position -> how the call's argument there compares with the head's: SAME (the
 # head's own variable), None (smaller as a number), or the (head value, call value)
 # pairs of an acyclic order.
@@ -115,6 +118,43 @@ class Measure:
     def commit(self, orders: Orders) -> None:
         """Add a literal that `admits` accepted."""
         self._literals.append(orders)
+
+
+def literal_orders(problem, table: Table, lit: Lit) -> Orders:
+    """`call_orders` of the recursive literal `lit` on a clause's bindings `table`."""
+    width = table.width
+    new = lit.new_vars(width)
+    if new and len(table) * float(len(problem.store.symbols)) ** new > _CALL_LIMIT:
+        return {}  # its calls could not be evaluated: every value of a new variable
+    pairs = [(h, a) for h, a in enumerate(lit.args) if a < width]
+    if all(h == a for h, a in pairs):
+        return {}
+    # Only existing variables are compared, so the rows that have some match will do.
+    table = extend(problem.store, table, lit, exists=True)
+    numeric = problem.store.symbols.numeric
+    numbers = [
+        numeric if problem.head_types[h] in problem.numeric_types else None for h, _ in pairs
+    ]
+    return call_orders(table.cols, [h for h, _ in pairs], [a for _, a in pairs], numbers)
+
+def measure_after(problem, bodies, tuples: np.ndarray, measure: Measure) -> Measure | None:
+    """`measure` narrowed by the recursive literals of `bodies` on the bindings of
+    `tuples`; None when one of them would break termination."""
+    measure = measure.copy()
+    for body in bodies:
+        if not any(lit.key == problem.target and not lit.is_comparison for lit in body):
+            continue
+        table = Table.start(tuples)
+        for lit, exists in zip(body, existence_only(body, table.width), strict=True):
+            if not len(table):
+                break
+            if lit.key == problem.target and not lit.is_comparison:
+                orders = literal_orders(problem, table, lit)
+                if not measure.admits(orders):
+                    return None
+                measure.commit(orders)
+            table = extend(problem.store, table, lit, exists)
+    return measure
 
 
 def _acyclic(src: np.ndarray, dst: np.ndarray) -> bool:

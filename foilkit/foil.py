@@ -41,7 +41,7 @@ from .errors import FoilkitError, TaskError
 from .gain import foil_gain, info
 from .problem import Problem, build_problem
 from .pruning import prune_theory
-from .recursion import Measure, literal_orders, measure_after
+from .recursion import Measure, calls_target, literal_orders, measure_after
 from .scoring import Scored, score_candidates
 from .theory import Theory, clause_from_lits, derive, row_keys
 from .trace import Trace
@@ -229,7 +229,7 @@ class FOIL:
                 if known is completion else f"recursive, calls look up the {len(known)} positives"
             )
             theory = self._cover_and_prune(problem, grow, test, max_clauses)
-            recursive = any(lit.key == problem.target for c in theory for lit in c.body)
+            recursive = any(calls_target(c.body, problem.target) for c in theory)
             cost = self._theory_cost(problem, theory, grow)
             if cost < best[0]:
                 best = (cost, theory)
@@ -403,14 +403,23 @@ class FOIL:
         if self.mdl and bits > mdl.explicit_bits(min(covered_pos, total // 2), total):
             return None
         ranked = sorted(scored, key=lambda s: s.rank, reverse=True)
-        for s in _near_ties_by_examples(problem, clause.table, ranked, is_pos):
+        kept_by: dict[Lit, np.ndarray] = {}
+
+        def kept_of(lit: Lit) -> np.ndarray:
+            """The examples that keep a binding once `lit` joins the clause."""
+            if lit not in kept_by:
+                counts = extension_counts(problem.store, clause.table, lit)
+                kept_by[lit] = np.zeros(total, dtype=bool)
+                kept_by[lit][clause.table.origin[counts > 0]] = True
+            return kept_by[lit]
+
+        near_ties = _near_ties_by_examples(ranked, is_pos, covered_pos, n_covered, kept_of)
+        for s in near_ties:
             if s.gain <= 0:
                 return None
             if s.extensions > self.max_tuples:
                 continue
-            counts = extension_counts(problem.store, clause.table, s.lit)
-            kept = np.zeros(total, dtype=bool)
-            kept[clause.table.origin[counts > 0]] = True
+            kept = kept_of(s.lit)
             kept_pos = int((kept & is_pos).sum())
             if floor is not None and kept_pos < covered_pos:
                 kept_neg = int((kept & ~is_pos).sum())
@@ -572,9 +581,11 @@ class FOIL:
             raise TaskError(f"FOIL: verbose must be 0, 1 or 2, not {self.verbose!r}")
 
 
-def _near_ties_by_examples(problem, table: Table, ranked: list[Scored], is_pos) -> list[Scored]:
+def _near_ties_by_examples(ranked: list[Scored], is_pos: np.ndarray, p0: int, covered: int,
+                           kept_of) -> list[Scored]:
     """`ranked` with the literals within a bit of the best gain reordered by their gain
-    counted on examples instead of bindings.
+    counted on examples instead of bindings (`p0` of the `covered` examples are
+    positive; `kept_of(lit)` flags the examples left once `lit` joins the clause).
 
     Tuple-weighted gain rewards a literal that multiplies positive bindings more than
     negative ones; on a few examples that is often coincidence (how many parents a
@@ -589,15 +600,10 @@ def _near_ties_by_examples(problem, table: Table, ranked: list[Scored], is_pos) 
         near += 1
     if near < 2:
         return ranked
-    origins = np.unique(table.origin)
-    p0 = int(is_pos[origins].sum())
-    n0 = len(origins) - p0
-
     def example_gain(s: Scored) -> float:
-        counts = extension_counts(problem.store, table, s.lit)
-        kept = np.unique(table.origin[counts > 0])
-        p1 = int(is_pos[kept].sum())
-        return round(float(foil_gain(p1, p0, n0, p1, len(kept) - p1)), 9)
+        kept = kept_of(s.lit)
+        p1 = int((kept & is_pos).sum())
+        return round(float(foil_gain(p1, p0, covered - p0, p1, int(kept.sum()) - p1)), 9)
 
     head = sorted(ranked[:near], key=lambda s: (example_gain(s), s.rank), reverse=True)
     return head + ranked[near:]

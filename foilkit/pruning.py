@@ -17,7 +17,7 @@ from .bindings import Lit, Store, body_covers
 from .candidates import without_literal
 from .errors import FoilkitError
 from .problem import Problem
-from .recursion import Measure, measure_after
+from .recursion import Measure, calls_target, measure_after
 from .theory import proves
 
 
@@ -30,9 +30,7 @@ def prune_theory(problem: Problem, clauses: list, grow: np.ndarray) -> list:
     """
     tuples = problem.examples[grow]
     is_pos = problem.is_pos[grow]
-    recursive = problem.recursive and any(
-        lit.key == problem.target for c in clauses for lit in c.body
-    )
+    recursive = problem.recursive and any(calls_target(c.body, problem.target) for c in clauses)
     saved = problem.store.rows(problem.target)
     judge = Store(problem.store.facts)
 
@@ -85,7 +83,7 @@ def prune_theory(problem: Problem, clauses: list, grow: np.ndarray) -> list:
 
     def terminates(trial: list[Lit], trial_bodies: list[list[Lit]]) -> bool:
         # Pruning a filter may let a recursive call stop decreasing.
-        if not any(lit.key == problem.target for lit in trial):
+        if not calls_target(trial, problem.target):
             return True
         return measure_after(problem, trial_bodies, tuples, Measure()) is not None
 
@@ -109,8 +107,7 @@ def prune_theory(problem: Problem, clauses: list, grow: np.ndarray) -> list:
     # recursive), so the clauses that are going to go are dropped before the
     # others are pruned; recursive clauses are pruned first, since they may only
     # pay for themselves once pruned.
-    prune_literals([k for k, body in enumerate(bodies)
-                    if any(lit.key == problem.target for lit in body)])
+    prune_literals([k for k, body in enumerate(bodies) if calls_target(body, problem.target)])
     drop_clauses()
     prune_literals(list(range(len(clauses))))
     drop_clauses()

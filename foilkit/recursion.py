@@ -66,6 +66,11 @@ def call_orders(
     return out
 
 
+def calls_target(body: Sequence[Lit], target: tuple[str, int]) -> bool:
+    """Does a clause body call the target, that is, is the clause recursive?"""
+    return any(lit.key == target and not lit.is_comparison for lit in body)
+
+
 def decreases(orders: Orders) -> bool:
     """Does the call pass a smaller value at some position?"""
     return any(o is not SAME for o in orders.values())
@@ -78,7 +83,7 @@ def lexicographic(literals: Sequence[Orders]) -> bool:
     literal is the same or smaller, and some is smaller (their pairs acyclic
     together), may come next, and the literals smaller there are done.
     """
-    left = [o for o in literals]
+    left = list(literals)
     used: set[int] = set()
     while left:
         for pos in sorted({p for o in left for p in o} - used):
@@ -142,7 +147,7 @@ def measure_after(problem, bodies, tuples: np.ndarray, measure: Measure) -> Meas
     `tuples`; None when one of them would break termination."""
     measure = measure.copy()
     for body in bodies:
-        if not any(lit.key == problem.target and not lit.is_comparison for lit in body):
+        if not calls_target(body, problem.target):
             continue
         table = Table.start(tuples)
         for lit, exists in zip(body, existence_only(body, table.width), strict=True):

@@ -136,7 +136,7 @@ def foil6_rows(data: Path, repeats: int):
 
 
 def flip_labels(task: Task, fraction: float, seed: int) -> Task:
-    """`fraction` of the example labels flipped (the same rule as tests/test_foil.py)."""
+    """The task with `fraction` of its example labels flipped, chosen by `seed`."""
     examples = [(e, True) for e in task.pos] + [(e, False) for e in task.neg]
     rng = np.random.default_rng(seed)
     chosen = set(rng.choice(len(examples), max(1, round(fraction * len(examples))), False))

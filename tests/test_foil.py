@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from bench.foil import flip_labels
 from foilkit import FOIL, Task, TaskError, evaluate, parse_program
 from foilkit.commands.examples import find_example
 from foilkit.facts import FactBase
@@ -35,17 +36,6 @@ def recursive_clauses(theory) -> int:
     return sum(
         any(lit.atom.key == (theory.target, theory.arity) for lit in c.body)
         for c in theory.clauses
-    )
-
-
-def flip_labels(task: Task, fraction: float, seed: int) -> Task:
-    """The task with `fraction` of its example labels flipped, chosen by `seed`."""
-    examples = [(e, True) for e in task.pos] + [(e, False) for e in task.neg]
-    rng = np.random.default_rng(seed)
-    chosen = set(rng.choice(len(examples), max(1, round(fraction * len(examples))), False))
-    flipped = [(e, label != (i in chosen)) for i, (e, label) in enumerate(examples)]
-    return dataclasses.replace(
-        task, pos=[e for e, lab in flipped if lab], neg=[e for e, lab in flipped if not lab]
     )
 
 

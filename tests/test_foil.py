@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,13 +13,8 @@ from foilkit import FOIL, Task, TaskError, evaluate, parse_program
 from foilkit.commands.examples import find_example
 from foilkit.facts import FactBase
 from foilkit.terms import Atom, Const
+from tests.shared_data import DATA
 
-# The project's shared data sits beside the checkout (CI lays it out so) or in the
-# workplace's shared folder; FOILKIT_SHARED_DATA overrides both.
-_PLACES = [Path(__file__).resolve().parents[2] / "shared" / "data", Path("/work/shared/data")]
-DATA = Path(
-    os.environ.get("FOILKIT_SHARED_DATA", next((p for p in _PLACES if p.is_dir()), _PLACES[0]))
-)
 ILP = DATA / "ilp"
 FOIL6 = DATA / "foil6"
 TASKS = ["ancestor", "aunt", "eastbound", "grandparent", "path", "zendo"]

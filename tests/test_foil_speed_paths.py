@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import itertools
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,12 +18,7 @@ from foilkit import FoilkitError, evaluate, parse_program
 from foilkit.bindings import Lit, Store, Table, extend, extension_counts
 from foilkit.facts import FactBase
 from foilkit.theory import _compile, least_model, row_keys
-
-DATA = next(
-    (p for p in (Path(__file__).resolve().parents[2] / "shared" / "data", Path("/work/shared/data"))
-     if p.is_dir()),
-    Path("/work/shared/data"),
-)
+from tests.shared_data import DATA
 
 PROGRAMS = [
     "path(A,B) :- edge(A,B).\npath(A,B) :- edge(A,C), path(C,B).",

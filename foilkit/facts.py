@@ -41,6 +41,10 @@ class SymbolTable:
         self._values: list[Value] = []
         self._numeric: np.ndarray | None = None
         self._ranks: np.ndarray | None = None
+        # For `decode`: per id its kind, its value as int64 (ints only) and as an object.
+        self._kinds = np.empty(0, dtype=np.int8)
+        self._ints = np.empty(0, dtype=np.int64)
+        self._objects = np.empty(0, dtype=object)
 
     def __len__(self) -> int:
         return len(self._values)
@@ -131,6 +135,47 @@ class SymbolTable:
         vals = self._values
         return [vals[i] for i in idents]
 
+    def decode(self, ids: np.ndarray) -> np.ndarray:
+        """The values of an array of ids, as one array of the same shape.
+
+        int64 when every value is an integer that fits it, float64 when every
+        value is a float, else an object array of the Python values (str, int,
+        float), as pandas and pyarrow take them.
+
+            >>> table = SymbolTable()
+            >>> ids = table.intern_many([3, "a", 4])
+            >>> table.decode(ids[[0, 2]]).tolist(), table.decode(ids).tolist()
+            ([3, 4], [3, 'a', 4])
+        """
+        ids = np.asarray(ids, dtype=np.int64)
+        self._decode_caches()
+        if not ids.size:
+            return np.empty(ids.shape, dtype=np.int64)
+        kinds = self._kinds[ids]
+        low, high = int(kinds.min()), int(kinds.max())
+        if low == high == _INT:
+            return self._ints[ids]
+        if low == high == _FLOAT:
+            return self.numeric[ids]
+        return self._objects[ids]
+
+    def _decode_caches(self) -> None:
+        """Extend the kind, int64 and object arrays of `decode` to every id."""
+        have = len(self._kinds)
+        if have == len(self._values):
+            return
+        new = self._values[have:]
+        kinds = np.fromiter(map(_kind, new), dtype=np.int8, count=len(new))
+        ints = np.zeros(len(new), dtype=np.int64)
+        fit = np.flatnonzero(kinds == _INT)
+        if len(fit):
+            ints[fit] = np.array([new[i] for i in fit.tolist()], dtype=np.int64)
+        objects = np.empty(len(new), dtype=object)
+        objects[:] = new
+        self._kinds = np.concatenate([self._kinds, kinds])
+        self._ints = np.concatenate([self._ints, ints])
+        self._objects = np.concatenate([self._objects, objects])
+
     @property
     def numeric(self) -> np.ndarray:
         """Float value of every id, NaN for non-numbers (for comparisons)."""
@@ -164,6 +209,18 @@ class SymbolTable:
                 ranks[i] = rank
             self._ranks = ranks
         return self._ranks
+
+
+_INT, _FLOAT, _OTHER = 0, 1, 2
+_INT64 = (-(1 << 63), (1 << 63) - 1)
+
+
+def _kind(value: Value) -> int:
+    """`_INT` for an int that fits int64, `_FLOAT` for a float, else `_OTHER`."""
+    cls = value.__class__
+    if cls is int:
+        return _INT if _INT64[0] <= value <= _INT64[1] else _OTHER
+    return _FLOAT if cls is float else _OTHER
 
 
 def _as_float(value: Value) -> float:
@@ -490,34 +547,80 @@ class FactBase:
         """Bindings of the variables of `atom` for every matching fact.
 
         A variable repeated in the atom must take the same value everywhere;
-        `_` matches anything and is never bound.
+        `_` matches anything and is never bound. `query_rows` is the bulk form.
         """
-        bound_cols, bound_vals = [], []
+        first, rows = self._matches(atom)
+        if rows is None:
+            return
+        values = self.symbols._values
+        for row in rows.tolist():
+            yield {v: Const(values[row[i]]) for v, i in first.items()}
+
+    def _matches(self, atom: Atom) -> tuple[dict[Var, int], np.ndarray | None]:
+        """(first position of each variable, the matching rows), None when none can match."""
+        bound_cols, bound_vals, same = [], [], []
+        first: dict[Var, int] = {}
         for i, arg in enumerate(atom.args):
             if isinstance(arg, Const):
                 bound_cols.append(i)
                 bound_vals.append(arg.value)
             elif not isinstance(arg, Var):
                 raise TypeError(f"query() takes variables and constants, not {arg}")
+            elif arg.name != "_":
+                if arg in first:
+                    same.append((first[arg], i))
+                else:
+                    first[arg] = i
         ids = self._ids(bound_vals)
         if ids is None:
-            return
+            return first, None
         rows = self.relation(atom.pred, atom.arity)
         if bound_cols:
             idx = self.index(atom.pred, atom.arity, tuple(bound_cols))
             if idx is None:
-                return
+                return first, None
             rows = rows[idx.find(ids)]
-        first: dict[Var, int] = {}
-        for i, arg in enumerate(atom.args):
-            if isinstance(arg, Var) and arg.name != "_":
-                if arg in first:
-                    rows = rows[rows[:, i] == rows[:, first[arg]]]
-                else:
-                    first[arg] = i
-        values = self.symbols._values
-        for row in rows.tolist():
-            yield {v: Const(values[row[i]]) for v, i in first.items()}
+        for a, b in same:
+            rows = rows[rows[:, b] == rows[:, a]]
+        return first, rows
+
+    def rows(self, name: str, arity: int, decode: bool = True) -> tuple[np.ndarray, ...]:
+        """The facts of `name/arity` as one array per argument, in one call.
+
+        With `decode` each column holds the values (`SymbolTable.decode`: int64,
+        float64 or object), without it the symbol ids (int64). Rows come in
+        storage order, the same for every column; an unknown predicate gives
+        `arity` empty columns. The bulk form of `atoms` and `query`, for tables:
+
+            >>> fb = FactBase()
+            >>> fb.add_tuples("age", [("ann", 31), ("bob", 27)])
+            >>> names, ages = fb.rows("age", 2)
+            >>> names.tolist(), ages.tolist(), ages.dtype.name
+            (['ann', 'bob'], [31, 27], 'int64')
+        """
+        rows = self.relation(name, arity)
+        if not decode:
+            return tuple(np.ascontiguousarray(rows[:, c]) for c in range(arity))
+        return tuple(self.symbols.decode(rows[:, c]) for c in range(arity))
+
+    def query_rows(self, atom: Atom, decode: bool = True) -> dict[Var, np.ndarray]:
+        """The bulk form of `query`: one array per variable of `atom`, a row per match.
+
+        Same matching as `query` (constants must match, a repeated variable
+        takes one value, `_` is never bound); columns as in `rows`.
+
+            >>> fb = FactBase()
+            >>> fb.add_tuples("edge", [("a", "b"), ("a", "c"), ("b", "c")])
+            >>> found = fb.query_rows(Atom("edge", (Const("a"), Var("Y"))))
+            >>> found[Var("Y")].tolist()
+            ['b', 'c']
+        """
+        first, rows = self._matches(atom)
+        if rows is None:
+            rows = np.empty((0, atom.arity), dtype=np.int64)
+        if not decode:
+            return {v: np.ascontiguousarray(rows[:, i]) for v, i in first.items()}
+        return {v: self.symbols.decode(rows[:, i]) for v, i in first.items()}
 
     def constants(self) -> list[Const]:
         """Every constant interned in this fact base's symbol table."""

@@ -47,6 +47,64 @@ def test_query_binds_variables_and_respects_repeats_and_anonymous():
     assert list(fb.query(Atom("parent", (Const("nobody"), Var("X"))))) == []
 
 
+def test_rows_gives_one_array_per_column_decoded_or_as_ids():
+    fb = family()
+    fb.add_tuples("m", [(1, 2.5, "x"), (2**70, 0.5, "y"), (-3, 1.0, "x")])
+    parents, children = fb.rows("parent", 2)
+    assert sorted(zip(parents.tolist(), children.tolist(), strict=True)) == [
+        ("ann", "bob"),
+        ("bob", "cid"),
+        ("bob", "dan"),
+    ]
+    big, weight, tag = fb.rows("m", 3)
+    # An int beyond int64 makes its column an object column; floats stay float64.
+    assert big.dtype == object and weight.dtype == np.float64 and tag.dtype == object
+    assert sorted(zip(big.tolist(), weight.tolist(), tag.tolist(), strict=True)) == [
+        (-3, 1.0, "x"),
+        (1, 2.5, "x"),
+        (2**70, 0.5, "y"),
+    ]
+    ids = fb.rows("m", 3, decode=False)
+    assert all(c.dtype == np.int64 for c in ids)
+    assert fb.symbols.values(ids[2].tolist()) == tag.tolist()
+    fb.add_tuples("n", [(5,), (7,)])
+    assert fb.rows("n", 1)[0].dtype == np.int64
+    assert [c.shape for c in fb.rows("nobody", 2)] == [(0,), (0,)]
+
+
+def test_rows_agree_with_atoms_on_derived_relations():
+    from foilkit import evaluate
+
+    fb = evaluate("e(1,2). e(2,3). e(3,a). p(X,Y) :- e(X,Y). p(X,Y) :- e(X,Z), p(Z,Y).")
+    cols = fb.rows("p", 2)
+    got = sorted(map(str, zip(*(c.tolist() for c in cols), strict=True)))
+    want = sorted(str(tuple(a.value for a in atom.args)) for atom in fb.atoms("p", 2))
+    assert got == want and len(got) == 6
+
+
+def test_query_rows_is_the_bulk_form_of_query():
+    fb = family()
+    fb.add_tuples("r", [(1, 1, 5), (1, 2, 6), (3, 3, 7)])
+    for atom in [
+        Atom("parent", (Const("bob"), Var("X"))),
+        Atom("parent", (Var("X"), Var("Y"))),
+        Atom("r", (Var("X"), Var("X"), Var("Z"))),
+        Atom("r", (Var("_"), Var("X"), Var("_"))),
+        Atom("parent", (Const("nobody"), Var("X"))),
+        Atom("nothing", (Var("X"),)),
+    ]:
+        bulk = fb.query_rows(atom)
+        one_by_one = list(fb.query(atom))
+        names = sorted(bulk, key=str)
+        assert names == sorted(
+            {v for a in atom.args for v in [a] if isinstance(v, Var) and v.name != "_"}, key=str
+        )
+        got = sorted(zip(*(bulk[v].tolist() for v in names), strict=True)) if names else []
+        assert got == sorted(tuple(b[v].value for v in names) for b in one_by_one)
+    ids = fb.query_rows(Atom("parent", (Const("ann"), Var("X"))), decode=False)
+    assert fb.symbols.values(ids[Var("X")].tolist()) == ["bob"]
+
+
 def test_ints_floats_and_strings_are_different_constants():
     fb = FactBase()
     fb.add_tuples("v", [(1,), (1.0,), ("1",), (1,)])

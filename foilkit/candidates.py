@@ -12,6 +12,7 @@ constants; thresholds on continuous variables are scanned separately
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
@@ -117,22 +118,15 @@ def _signature_candidates(
     every clause, so they are kept (arrays read-only); `present` and
     `negated_present` are the argument tuples of the body's literals of this
     predicate."""
-    if options:
-        grids = np.meshgrid(*[np.array(o, dtype=np.int64) for o in options], indexing="ij")
-        combos = np.stack([g.ravel() for g in grids], axis=1)
-    else:
-        combos = np.zeros((1, 0), dtype=np.int64)
+    combos = _allowed_combos(sig, options, width, max_vars, start, recursive)
+    if combos is None:
+        return (), 0
     is_new = combos == _NEW
     new = is_new[:, start:].sum(axis=1)
-    ok = (width + new <= max_vars) & _modes_ok(sig, is_new)
-    if sig.arity > start:
-        ok &= new < sig.arity - start
     args = np.where(is_new, width + np.cumsum(is_new, axis=1) - 1, combos)
-    if recursive:
-        ok &= ~np.all(args == np.arange(sig.arity), axis=1)
-    positive = ok & ~_matches_any(args, present, width)
+    positive = ~_matches_any(args, present, width)
     if negation:
-        negated = ok & (new == 0) & ~_matches_any(args, negated_present, None)
+        negated = (new == 0) & ~_matches_any(args, negated_present, None)
     else:
         negated = np.zeros(len(args), dtype=bool)
     flags = np.stack([positive, negated], axis=1)
@@ -159,6 +153,54 @@ def _signature_candidates(
         newest = tuple(arrays[0][:, list(bound)].max(axis=1, initial=0).tolist())
         parts.append((bound, *arrays, literals, negations, newest))
     return tuple(parts), int(flags.sum())
+
+
+#: FOIL 6 skips a relation when the product of its arguments' choices exceeds this
+#: ("too many possibilities", literal.c); the product is never built as one array.
+MAX_ARGUMENT_PRODUCT = 10**7
+#: A relation with more allowed argument tuples than this is skipped too: each costs
+#: a literal object and a scoring column (about 0.5 KB), so this bounds it at ~130 MB.
+MAX_LITERALS = 1 << 18
+_CHUNK = 1 << 16
+
+
+def _allowed_combos(
+    sig: Signature,
+    options: tuple[tuple[int, ...], ...],
+    width: int,
+    max_vars: int,
+    start: int,
+    recursive: bool,
+) -> np.ndarray | None:
+    """The argument choices (existing variable or `_NEW`) that make a candidate, in
+    enumeration order; None when there are too many (`MAX_ARGUMENT_PRODUCT`,
+    `MAX_LITERALS`). The product of the options is walked in chunks, so memory
+    follows the allowed ones only."""
+    if not options:
+        return np.zeros((1, 0), dtype=np.int64)
+    shape = tuple(len(o) for o in options)
+    total = math.prod(shape)
+    if total > MAX_ARGUMENT_PRODUCT:
+        return None
+    columns = [np.array(o, dtype=np.int64) for o in options]
+    identity = np.arange(sig.arity)
+    kept, n_kept = [], 0
+    for lo in range(0, total, _CHUNK):
+        digits = np.unravel_index(np.arange(lo, min(lo + _CHUNK, total)), shape)
+        combos = np.stack([c[d] for c, d in zip(columns, digits, strict=True)], axis=1)
+        is_new = combos == _NEW
+        new = is_new[:, start:].sum(axis=1)
+        ok = (width + new <= max_vars) & _modes_ok(sig, is_new)
+        if sig.arity > start:
+            ok &= new < sig.arity - start
+        if recursive:
+            args = np.where(is_new, width + np.cumsum(is_new, axis=1) - 1, combos)
+            ok &= ~np.all(args == identity, axis=1)
+        kept.append(combos[ok])
+        n_kept += len(kept[-1])
+        if n_kept > MAX_LITERALS:
+            return None
+    return np.concatenate(kept)
 
 
 def _modes_ok(sig: Signature, is_new: np.ndarray) -> np.ndarray:

@@ -22,8 +22,7 @@ from tests.shared_data import DATA, require
 GOLDEN = Path(__file__).parent / "golden"
 UPDATE = os.environ.get("FOILKIT_UPDATE_GOLDEN") == "1"
 
-# crx is left out until FOIL can learn it within memory (issue 13).
-FOIL6_FILES = ["ackermann", "hinton", "member", "ncm", "qs44", "sort"]
+FOIL6_FILES = ["ackermann", "crx", "hinton", "member", "ncm", "qs44", "sort"]
 ILP_TASKS = ["ancestor", "aunt", "eastbound", "grandparent", "path", "zendo"]
 POPPER_TASKS = [
     "iggp-rps-next-score", "imdb3", "kinship-pi", "trains1", "trains2", "trains4", "zendo1",

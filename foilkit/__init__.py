@@ -26,6 +26,8 @@ _LAZY = {
     "FOIL": "foil",
     "Task": "task",
     "Theory": "theory",
+    "read_database": "tables",
+    "TableError": "tables",
 }
 
 __all__ = [

@@ -392,6 +392,10 @@ class FactBase:
     def __init__(self, facts: Iterable[Atom] = (), symbols: SymbolTable | None = None) -> None:
         self.symbols = symbols if symbols is not None else SymbolTable()
         self._rels: dict[Key, _Relation] = {}
+        #: Column names of the relations read from tables (`add_table`), for writing back.
+        self.columns: dict[Key, tuple[str, ...]] = {}
+        #: Argument type names declared with a table's `types`.
+        self.argument_types: dict[Key, tuple[str, ...]] = {}
         self.add_all(facts)
 
     # -- building -----------------------------------------------------------
@@ -477,12 +481,50 @@ class FactBase:
     def copy(self) -> FactBase:
         """A new fact base with the same facts, sharing the symbol table."""
         out = FactBase(symbols=self.symbols)
+        out.columns = dict(self.columns)
+        out.argument_types = dict(self.argument_types)
         for key, rel in self._rels.items():
             if rel.encoded is not None and not rel.pending:
                 out._relation(key).replace_encoded(*rel.encoded)
             else:
                 out._relation(key).replace(rel.settle())
         return out
+
+    # -- tables (foilkit.tables; pyarrow) ----------------------------------------
+
+    @classmethod
+    def from_arrow(cls, name: str, table, types=None, nulls: str = "error") -> FactBase:
+        """A fact base of one relation `name`: the rows of an Arrow table (or a DuckDB
+        relation), one argument per column. `types` names each column's type
+        (a sequence, or a dict by column); `nulls="drop"` leaves out rows with a
+        NULL (with a warning) instead of refusing them."""
+        out = cls()
+        out.add_table(name, table, types=types, nulls=nulls)
+        return out
+
+    @classmethod
+    def from_dataframe(cls, name: str, df, types=None, nulls: str = "error") -> FactBase:
+        """`from_arrow` for a pandas or polars DataFrame (converted through Arrow)."""
+        return cls.from_arrow(name, df, types=types, nulls=nulls)
+
+    def add_table(self, name: str, table, types=None, nulls: str = "error") -> Key:
+        """Add a table's rows as facts of `name` (see `from_arrow`); returns its key."""
+        from .tables import add_table
+
+        return add_table(self, name, table, types=types, nulls=nulls)
+
+    def to_arrow(self, name: str, arity: int, columns: Sequence[str] | None = None):
+        """The facts of `name/arity` as a pyarrow Table (the table's own column
+        names, or `columns`, or arg0, arg1, ...)."""
+        from .tables import to_arrow
+
+        return to_arrow(self, name, arity, columns)
+
+    def to_pandas(self, name: str, arity: int, columns: Sequence[str] | None = None):
+        """The facts of `name/arity` as a pandas DataFrame (columns as in `to_arrow`)."""
+        from .tables import to_pandas
+
+        return to_pandas(self, name, arity, columns)
 
     # -- reading ------------------------------------------------------------
 

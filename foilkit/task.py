@@ -212,6 +212,26 @@ class Task:
         return cls(background, target, arity, pos, interpretations=True, **kwargs)
 
     @classmethod
+    def from_tables(
+        cls,
+        background: object,
+        target: object,
+        label: str | None = None,
+        **kwargs: object,
+    ) -> Task:
+        """A task from tables: `background` is a DuckDB or SQLite connection, a dict of
+        tables (data frames, Arrow tables, DuckDB relations) by relation name, or a
+        FactBase; `target` names the table of example tuples (or is one, with
+        `predicate=NAME`). Its `label` column (booleans) tells positives from
+        negatives; without one every row is positive and negatives come from the
+        closed world. `types={table: column types}` declares argument types,
+        `nulls="drop"` leaves out rows with NULLs; other keywords go to `Task`.
+        """
+        from .tables import task_from_tables
+
+        return task_from_tables(background, target, label, **kwargs)
+
+    @classmethod
     def from_directory(cls, path: str | Path, target: str | None = None) -> Task:
         """Read a task directory: `bk.pl`, `exs.pl` and an optional `bias.pl`.
 

@@ -224,6 +224,36 @@ class Theory:
             return out
         return proves(self._plans, (self.target, self._stored_arity), store, tuples)
 
+    def predict(self, frame, background: FactBase):
+        """Which rows of a table of example tuples (pandas, polars, Arrow; one column
+        per argument) the theory proves over `background`: a boolean column of the
+        frame's kind (a pandas Series on the frame's index, a polars Series, an Arrow
+        array)."""
+        from .tables import intern_frame, like
+
+        if self.interpretations:
+            raise FoilkitError("predict() takes tuples over one background, not interpretations")
+        ids = intern_frame(background.symbols, frame, self.arity, f"examples of {self.target}")
+        store = Store(background)
+        return like(frame, self._covers_ids(store, ids), self.target)
+
+    def to_sql(
+        self,
+        dialect: str = "duckdb",
+        background: FactBase | None = None,
+        rules=None,
+        view: str | None = None,
+    ) -> str:
+        """The theory as one SQL query over the background's tables (`dialect` "duckdb"
+        or "sqlite"): every tuple it proves. `background` gives the tables' column
+        names and the constants a variable bound by no positive literal ranges
+        over; `rules` (a Program, its text or clauses) define background predicates
+        that are not tables; `view` makes it `CREATE VIEW view AS ...`. See
+        `foilkit.sql`."""
+        from .sql import theory_sql
+
+        return theory_sql(self, dialect, background=background, rules=rules, view=view)
+
     # -- scores and files -----------------------------------------------------
 
     def score(self, task) -> dict:

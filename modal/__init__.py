@@ -20,6 +20,7 @@ from .errors import ModalError, NotFittedError
 
 _LAZY = {
     "ModalModel": "model",
+    "Dynamics": "dynamics",
     "ModeClassifier": "classifier",
     "PairRule": "classifier",
     "Segmenter": "segment",

@@ -454,8 +454,18 @@ class ModeClassifier:
         X = as_state_matrix(X, "X", self.n_features_in_)
         patterns = facts if isinstance(facts, FactPatterns) else FactPatterns(facts)
         _check_facts_length(patterns.row, X.shape[0])
-        clauses = [c for rule in self.pairs_ for c in rule.clauses]
-        coverage = clause_coverage(clauses, patterns, self.focus_)[patterns.row]
+        coverage = clause_coverage(self.clauses(), patterns, self.focus_)[patterns.row]
+        return self.vote(X, coverage)
+
+    def clauses(self) -> list[Clause]:
+        """Every pair's clauses, pair by pair: the columns of `vote`'s coverage."""
+        self._check_fitted()
+        return [c for rule in self.pairs_ for c in rule.clauses]
+
+    def vote(self, X: np.ndarray, coverage: np.ndarray) -> dict:
+        """`decide` from the coverage already known: `coverage[i, c]` says whether
+        clause c of `clauses()` holds in row i's facts (a cache of it by fact set
+        spares a rollout the FOIL side of every step)."""
         n, m = X.shape[0], len(self.classes_)
         votes = np.zeros((n, m), dtype=np.int64)
         if m == 1:

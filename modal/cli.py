@@ -74,3 +74,101 @@ def run_reproduce(args: argparse.Namespace) -> int:
         print(f"foilkit reproduce: the model failed, its results are missing: {error}",
               file=sys.stderr)
     return 1 if results.errors else 0
+
+
+def register_rollout(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "rollout",
+        help="roll a saved modal.Dynamics forward from a block's start, against the simulator",
+        description="Load a modal.Dynamics file, start it from the first state of a block of "
+        "the physics room, predict STEPS steps (spatial facts recomputed from every predicted "
+        "state), simulate the same block as long in pymunk, and write both trajectories to "
+        "an .npz file (optionally a plot of the two paths).",
+    )
+    parser.add_argument("model", metavar="MODEL", help="a file written by Dynamics.save")
+    parser.add_argument("--start", required=True, metavar="BLOCK",
+                        help="CONFIG:SEED (a configuration name and a seed, e.g. "
+                        "box-left/floor-bounce-left:201), or a block id of --data")
+    parser.add_argument("--data", metavar="FILE",
+                        help="a dataset from `foilkit world`, whose block --start names")
+    parser.add_argument("--steps", type=_positive, default=1000, metavar="N",
+                        help="steps to predict (default 1000)")
+    parser.add_argument("--out", required=True, metavar="FILE",
+                        help="the .npz to write: predicted, simulated, labels, error")
+    parser.add_argument("--plot", metavar="PNG", help="also draw the paths and their distance")
+    parser.add_argument("--quiet", action="store_true", help="no summary line")
+    parser.set_defaults(func=run_rollout)
+
+
+def run_rollout(args: argparse.Namespace) -> int:
+    import time
+
+    import numpy as np
+
+    from modal.dynamics import Dynamics, save_trajectory
+
+    dynamics = Dynamics.load(args.model)
+    config, seed, constants = _block_of(args.start, args.data)
+    from spatial.physics import run_block
+
+    block = run_block(config, seed, args.steps, constants)
+    simulated = np.vstack([block.states, block.next_states[-1:]])
+    start = time.process_time()
+    predicted = dynamics.rollout(simulated[0], args.steps)
+    seconds = time.process_time() - start
+    lay = dynamics.layout_
+    obj = dynamics.targets_[0].split(".")[0]
+    x, y = lay.index(obj, "x"), lay.index(obj, "y")
+    error = np.hypot(predicted[:, x] - simulated[:, x], predicted[:, y] - simulated[:, y])
+    name = f"{config}:{seed}"
+    save_trajectory(args.out, predicted, simulated, lay, error,
+                    {"model": args.model, "start": name, "steps": args.steps, "object": obj})
+    if args.plot:
+        from modal.figures import rollout_paths
+
+        rollout_paths(predicted, simulated, lay, args.plot, obj,
+                      f"{name}: {args.steps} steps predicted by {args.model}")
+    if not args.quiet:
+        off = np.flatnonzero(error >= 1e-6)
+        exact = (f"exact (< 1 µm) all {args.steps} steps" if not off.size
+                 else f"exact (< 1 µm) for {off[0] - 1} steps")
+        marks = ", ".join(f"{error[n] * 1e3:.4g} mm at step {n}"
+                          for n in sorted({min(100, args.steps), args.steps}))
+        rate = args.steps / seconds if seconds > 0 else float("inf")
+        print(f"rolled {name} forward {args.steps} steps ({rate:,.0f} steps/s CPU): {obj} "
+              f"position error {marks}; {exact}")
+    return 0
+
+
+def _block_of(start: str, data: str | None):
+    """(configuration name, seed, room constants) of `--start`."""
+    import numpy as np
+
+    from modal.errors import ModalError
+    from spatial.physics import CONSTANTS, Dataset, config_index
+
+    if data is not None:
+        try:
+            block = int(start)
+        except ValueError:
+            raise ModalError(f"--start with --data takes a block id of {data}, not {start!r}"
+                             ) from None
+        ds = Dataset.load(data)
+        rows = np.flatnonzero(ds.block == block)
+        if not len(rows):
+            ids = ds.block_ids
+            raise ModalError(f"{data} has no block {block} (blocks {int(ids.min())}.."
+                             f"{int(ids.max())})")
+        return ds.config_names[int(ds.config[rows[0]])], int(ds.seed[rows[0]]), ds.constants
+    config, sep, seed = start.rpartition(":")
+    if not sep or not config:
+        raise ModalError(f"--start must be CONFIG:SEED (e.g. box-left/floor-bounce-left:201) "
+                         f"or a block id with --data, not {start!r}")
+    try:
+        value = int(seed)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise ModalError(f"--start {start!r}: the seed must be an integer >= 0, not {seed!r}")
+    config_index(config)
+    return config, value, CONSTANTS

@@ -14,6 +14,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from modal.errors import ModalError
 
 _STYLE = {
@@ -118,5 +120,56 @@ def fig6(fig6_data: Mapping[str, Any], path: str | os.PathLike[str], note: str =
     axes[0].set_ylabel("classification accuracy")
     fig.suptitle("Figure 6: mode classifiers, medians over orders with 5-95% bands"
                  + (f" ({note})" if note else ""), fontsize=10)
+    _save(fig, path)
+    plt.close(fig)
+
+
+def rollout_paths(predicted: Any, simulated: Any, layout: Any, path: str | os.PathLike[str],
+                  obj: str = "ball", title: str = "") -> None:
+    """A predicted path of `obj` against the simulated one, over the scene, and the
+    distance between them at every step.
+
+    `predicted` and `simulated` are (steps + 1, d) state arrays in `layout`;
+    the other objects are drawn where the first simulated state has them.
+    """
+    from spatial import Scene
+
+    plt = _pyplot()
+    x, y = layout.index(obj, "x"), layout.index(obj, "y")
+    pred, sim = np.asarray(predicted), np.asarray(simulated)
+    fig, (room, gap) = plt.subplots(1, 2, figsize=(11, 4.6), constrained_layout=True)
+    scene = Scene.from_state(sim[0], layout)
+    for other in scene:
+        if other.name == obj:
+            continue
+        xs, ys = scene.geometry(other.name).exterior.xy
+        room.fill(xs, ys, color="0.85", edgecolor="0.45", linewidth=0.8)
+    room.plot(sim[:, x], sim[:, y], color="#1f5fa8", linewidth=2.2, label="simulated")
+    room.plot(pred[:, x], pred[:, y], color="#c0392b", linewidth=1.1, linestyle="--",
+              label="predicted")
+    room.plot(sim[0, x], sim[0, y], "o", color="0.2", markersize=4, label="start")
+    both = np.concatenate([pred[:, [x, y]], sim[:, [x, y]]])
+    lo, hi = both.min(axis=0), both.max(axis=0)
+    # A block's path spans millimetres to centimetres, its hops far less: each
+    # axis is zoomed on the path (unequal scales), with the objects beside it.
+    pad = np.maximum((hi - lo) * 0.15, 5e-4)
+    room.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+    room.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
+    room.set_xlabel("x (m)")
+    room.set_ylabel("y (m)")
+    room.set_title(f"path of the {obj}'s centre (axes zoomed separately)", fontsize=10)
+    room.legend(loc="best", fontsize=8)
+    error = np.hypot(pred[:, x] - sim[:, x], pred[:, y] - sim[:, y]) * 1e3
+    floor = 1e-9
+    gap.plot(np.arange(len(error)), np.maximum(error, floor), color="#c0392b")
+    gap.axhline(1e-3, color="0.4", linestyle="--", linewidth=1, label="1 µm")
+    gap.set_yscale("log")
+    gap.set_xlabel("step")
+    gap.set_ylabel("distance predicted - simulated (mm)")
+    gap.set_title(f"position error (values under {floor:g} mm drawn at {floor:g})", fontsize=10)
+    gap.legend(loc="best", fontsize=8)
+    gap.grid(True, alpha=0.3)
+    if title:
+        fig.suptitle(title, fontsize=10)
     _save(fig, path)
     plt.close(fig)

@@ -1,0 +1,519 @@
+"""`Dynamics`: the models of several state variables, stepped together for planning.
+
+The paper learns one `ModalModel` per dimension and predicts one step. A
+planner needs the whole next state, and then the one after: `Dynamics`
+holds one model per target (by default the ball's vx, vy, x and y), steps
+them in order and recomputes the spatial facts from every predicted state.
+A target's model reads the current state and, for a pose property (x, y,
+...), the next values of the targets before it of the same object: so the
+position is learned as a mode too, `x' = x + 0.0001*vx'` in the physics
+room (dt = 1e-4 s), rather than integrated by a formula written in::
+
+    from spatial import physics
+    p = physics.protocol()
+    dynamics = Dynamics().fit(p.train)
+    print(dynamics)                                  # every target's modes and rules
+    path = dynamics.rollout(p.test.states[0], 1000)  # (1001, 37): the start, then 1000 steps
+    dynamics.save("room.json")
+
+`rollout` takes one state or a stack of them (one per row, rolled side by
+side: the facts of all of them come from one vectorised call, which is how
+a planner trying many starts or actions should use it).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from modal.errors import ModalError, NotFittedError
+
+FORMAT = "modal.Dynamics/1"
+DEFAULT_TARGETS = ("ball.vx", "ball.vy", "ball.x", "ball.y")
+_POSE = ("x", "y", "rotation", "sx", "sy")
+POSE_TOLERANCES = {"sigma2": 1e-22, "fit_threshold": 1e-10}
+"""The segmenter's tolerances for a pose target. A step moves the ball about 1e-5 m,
+under the original's 1e-4 threshold, so with it any function near `x' = x` fits
+every step and is never refitted; positions integrate exactly, to rounding."""
+
+
+class Dynamics:
+    """The next state of a scene from the `ModalModel`s of several targets.
+
+    Hyper-parameters:
+
+    - `targets`: "object.property" labels, modeled in this order; every other
+      column of the state is carried over unchanged (the static objects).
+    - `model_params`: `ModalModel` hyper-parameters for every target's model.
+    - `target_params`: per target, further ones that override those
+      (e.g. {"ball.vx": {"lda_fp_rate": 0.001}}).
+    - `k`, `seed`, `progress`: as `ModalModel`'s, for every model.
+
+    By default a target's model regresses on the non-pose properties of the
+    state ("properties", the paper's velocities); a pose target (x, y, ...)
+    on its own current value and the next values of the earlier targets of
+    its object (`ball.vx'`), with the tolerances of `POSE_TOLERANCES`.
+
+    Learned: `models_` (target -> fitted `ModalModel`, in stepping order),
+    `targets_`, `layout_`, `target_columns_` (the state column of each
+    target), `n_features_in_`.
+    """
+
+    def __init__(
+        self,
+        targets: Sequence[str] = DEFAULT_TARGETS,
+        *,
+        model_params: Mapping[str, object] | None = None,
+        target_params: Mapping[str, Mapping[str, object]] | None = None,
+        k: int = 1,
+        seed: int = 0,
+        progress: bool = False,
+    ) -> None:
+        self.targets = targets
+        self.model_params = model_params
+        self.target_params = target_params
+        self.k = k
+        self.seed = seed
+        self.progress = progress
+
+    def get_params(self) -> dict:
+        """The hyper-parameters, as given to `__init__`."""
+        return {name: getattr(self, name) for name in _PARAMS}
+
+    def __repr__(self) -> str:
+        return f"Dynamics({list(self.targets)!r})"
+
+    # -- learning ------------------------------------------------------------------
+
+    def fit(self, data: object, next_states: object = None, *, layout: object = None,
+            facts: Mapping[str, Sequence[object]] | None = None) -> Dynamics:
+        """Learn every target's model from scratch.
+
+        `data` is a `spatial.physics.Dataset`, or a state array with its
+        `next_states` and `layout`. `facts` ({focus object: one fact set per
+        row}) saves recomputing them when they are at hand.
+        """
+        self.__dict__.pop("models_", None)
+        return self.partial_fit(data, next_states, layout=layout, facts=facts)
+
+    def partial_fit(self, data: object, next_states: object = None, *, layout: object = None,
+                    facts: Mapping[str, Sequence[object]] | None = None) -> Dynamics:
+        """Add transitions online: every target's model learns them (`ModalModel.partial_fit`)."""
+        states, nxt, lay = _transitions(data, next_states, layout)
+        first = not hasattr(self, "models_")
+        if first:
+            self._start(lay)
+        elif lay != self.layout_:
+            raise ModalError("the data's layout differs from the one the dynamics was fitted on")
+        row_facts = self._facts(data, states, facts)
+        for j, (target, model) in enumerate(self.models_.items()):
+            Z = np.hstack([states, nxt[:, self.target_columns_[:j]]])
+            y = nxt[:, self.target_columns_[j]]
+            focus = target.split(".")[0]
+            if first:
+                model.fit(Z, y, facts=row_facts[focus], feature_names=self._labels(j))
+            else:
+                model.partial_fit(Z, y, facts=row_facts[focus])
+        self._steppers = None
+        return self
+
+    def _start(self, layout) -> None:
+        from modal.model import ModalModel
+
+        targets = _check_targets(self.targets, layout)
+        common = dict(self.model_params or {})
+        per = dict(self.target_params or {})
+        unknown = sorted(set(per) - set(targets))
+        if unknown:
+            raise ModalError(f"target_params names {unknown[0]!r}, which is not a target")
+        self.layout_ = layout
+        self.n_features_in_ = layout.size
+        self.target_columns_ = [layout.index(*t.split(".")) for t in targets]
+        self.targets_ = tuple(targets)
+        props = [f"{o.name}.{p}" for o in layout for p in o.props]
+        models = {}
+        for j, target in enumerate(targets):
+            obj, prop = target.split(".")
+            tight = {}
+            if prop in _POSE:
+                earlier = [f"{t}'" for t in targets[:j] if t.split(".")[0] == obj]
+                features = [target, *earlier] if earlier else [target, *props]
+                tight = POSE_TOLERANCES
+            else:
+                features = props or [target]
+            params = {"features": features, "lda_features": props or [target], "k": self.k,
+                      "seed": self.seed, "progress": self.progress, **tight, **common,
+                      **dict(per.get(target, {}))}
+            try:
+                models[target] = ModalModel(target, **params)
+            except TypeError as err:
+                raise ModalError(f"model parameters of {target}: {err}") from None
+        self.models_ = models
+
+    def _labels(self, j: int) -> list[str]:
+        """The column labels model j reads: the state's, then the earlier targets' next values."""
+        return [*self.layout_.labels, *(f"{t}'" for t in self.targets_[:j])]
+
+    def _facts(self, data, states: np.ndarray, facts) -> dict[str, list]:
+        from modal.model import dataset_facts
+        from spatial import block_facts
+        from spatial.physics import Dataset
+
+        out = {}
+        for target in self.targets_:
+            focus = target.split(".")[0]
+            if focus in out:
+                continue
+            given = None if facts is None else facts.get(focus)
+            if given is not None:
+                out[focus] = list(given)
+            elif isinstance(data, Dataset):
+                out[focus] = dataset_facts(data, focus, self.k)
+            else:
+                out[focus] = block_facts(states, self.layout_, focus, self.k)
+            if len(out[focus]) != len(states):
+                raise ModalError(f"facts of {focus!r} have {len(out[focus])} fact sets for "
+                                 f"{len(states)} rows")
+        return out
+
+    # -- predicting ----------------------------------------------------------------
+
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "models_"):
+            raise NotFittedError("this Dynamics is not fitted yet: call fit first")
+
+    def step(self, state: object, *, layout: object = None) -> np.ndarray:
+        """The predicted next state of one state (a vector, or a `spatial.Scene`) or of
+        each row of a stack of them."""
+        return self.rollout(state, 1, layout=layout)[..., 1, :]
+
+    def rollout(self, state: object, n: int, *, layout: object = None) -> np.ndarray:
+        """The predicted trajectory from `state` over `n` steps: (n + 1, d), start first.
+
+        A (m, d) stack of states gives (m, n + 1, d), all rolled side by side.
+        `layout` is the layout of the given state(s) when it orders the
+        objects differently from the model's; the trajectory comes back in it.
+        A `spatial.Scene` brings its own layout.
+        """
+        self._check_fitted()
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
+            raise ModalError(f"n (the number of steps) must be an int >= 0, not {n!r}")
+        S, one, perm = self._states(state, layout)
+        out = np.empty((S.shape[0], int(n) + 1, S.shape[1]))
+        out[:, 0] = S
+        steppers = self._compiled()
+        for t in range(int(n)):
+            try:
+                S = self._advance(S, steppers)
+            except ModalError as err:
+                raise ModalError(f"step {t + 1} of the rollout: {err}") from None
+            out[:, t + 1] = S
+        if perm is not None:
+            out = out[..., np.argsort(perm)]
+        return out[0] if one else out
+
+    def _states(self, state, layout) -> tuple[np.ndarray, bool, np.ndarray | None]:
+        from spatial import Layout, Scene
+
+        lay = self.layout_
+        if isinstance(state, Scene):
+            if layout is not None:
+                raise ModalError("a Scene brings its layout: do not pass layout= with it")
+            layout = state.layout
+            state = state.to_state()
+        if layout is not None and not isinstance(layout, Layout):
+            raise ModalError(f"layout must be a spatial.Layout, not {type(layout).__name__}")
+        try:
+            S = np.asarray(state, dtype=np.float64)
+        except (TypeError, ValueError) as err:
+            raise ModalError(f"state must be a numeric vector or array of them: {err}") from None
+        one = S.ndim == 1
+        if one:
+            S = S[None, :]
+        if S.ndim != 2 or S.shape[0] == 0:
+            raise ModalError(f"state must be one vector or a (m, d) stack, not shape {S.shape}")
+        perm = None
+        if layout is not None and layout != lay:
+            perm = _permutation(layout, lay)
+        size = lay.size if layout is None else layout.size
+        if S.shape[1] != size:
+            raise ModalError(f"state has {S.shape[1]} values but the layout has {size} columns")
+        if perm is not None:
+            S = S[:, perm]
+        try:
+            lay.check_states(S)
+        except Exception as err:
+            raise ModalError(f"bad start state: {err}") from None
+        return S.copy(), one, perm
+
+    def _compiled(self) -> list:
+        steppers = getattr(self, "_steppers", None)
+        if steppers is None:
+            steppers = self._steppers = [_Stepper(m) for m in self.models_.values()]
+        return steppers
+
+    def _advance(self, S: np.ndarray, steppers: list) -> np.ndarray:
+        from spatial import block_facts
+
+        d = S.shape[1]
+        facts: dict[str, list] = {}
+        Z = np.empty((S.shape[0], d + len(steppers)))
+        Z[:, :d] = S
+        for j, stepper in enumerate(steppers):
+            focus = stepper.focus
+            if focus not in facts:
+                try:
+                    facts[focus] = block_facts(S, self.layout_, focus, stepper.k)
+                except Exception as err:
+                    raise ModalError(f"no spatial facts for the predicted state: {err}") from None
+            Z[:, d + j] = stepper.predict(Z[:, :d + j], facts[focus])
+        out = S.copy()
+        out[:, self.target_columns_] = Z[:, d:]
+        return out
+
+    # -- text and files ------------------------------------------------------------
+
+    def __str__(self) -> str:
+        if not hasattr(self, "models_"):
+            return f"Dynamics({', '.join(self.targets)}), not fitted"
+        head = f"Dynamics of {', '.join(self.targets_)} (other columns carried over)"
+        return "\n\n".join([head, *(str(m) for m in self.models_.values())])
+
+    def to_dict(self) -> dict:
+        """The fitted dynamics as one JSON-ready document (each model as `modal.modelfile`)."""
+        from modal.modelfile import model_to_dict
+
+        self._check_fitted()
+        return {
+            "format": FORMAT,
+            "params": self.get_params(),
+            "layout": self.layout_.to_dict(),
+            "models": [model_to_dict(m) for m in self.models_.values()],
+        }
+
+    @classmethod
+    def from_dict(cls, doc: object, source: str = "<dynamics>") -> Dynamics:
+        """Rebuild a `Dynamics` from `to_dict()`; ModalError saying what is wrong."""
+        from modal.modelfile import model_from_dict
+        from spatial import Layout
+
+        if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+            found = doc.get("format") if isinstance(doc, dict) else None
+            raise ModalError(f"{source}: not a dynamics file (format {found!r}, expected "
+                             f"{FORMAT!r})")
+        try:
+            params = dict(doc["params"])
+            params["targets"] = tuple(params["targets"])
+            dyn = cls(**params)
+            lay = Layout.from_dict(doc["layout"])
+            dyn._start(lay)
+            models = doc["models"]
+            if not isinstance(models, list) or len(models) != len(dyn.targets_):
+                raise ValueError(f"{len(dyn.targets_)} targets but the file has models "
+                                 f"{'of another count' if isinstance(models, list) else '?'}")
+            for j, (target, data) in enumerate(zip(dyn.targets_, models, strict=True)):
+                model = model_from_dict(data, f"{source}, model of {target}")
+                if model.target != target or list(model.feature_names_) != dyn._labels(j):
+                    raise ValueError(f"the model of {target} does not read the columns a "
+                                     f"dynamics over {lay!r} gives it")
+                dyn.models_[target] = model
+        except ModalError:
+            raise
+        except (KeyError, TypeError, ValueError, AttributeError) as err:
+            raise ModalError(f"{source}: damaged dynamics file ({type(err).__name__}: {err})"
+                             ) from None
+        except Exception as err:
+            raise ModalError(f"{source}: damaged dynamics file ({err})") from None
+        return dyn
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the dynamics to `path` as one JSON file, atomically."""
+        text = json.dumps(self.to_dict(), indent=1, allow_nan=False)
+        _write_atomically(path, text + "\n")
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Dynamics:
+        """Read a file written by `save`; ModalError if it is missing or damaged."""
+        source = os.fspath(path)
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise ModalError(f"cannot read dynamics file {source!r}: no such file") from None
+        except UnicodeDecodeError:
+            raise ModalError(f"{source}: not a dynamics file (not UTF-8 text)") from None
+        except OSError as err:
+            raise ModalError(f"cannot read dynamics file {source!r}: {err.strerror or err}"
+                             ) from None
+        try:
+            doc = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise ModalError(f"{source}: not a complete dynamics file (JSON error at line "
+                             f"{err.lineno}, column {err.colno}: {err.msg})") from None
+        return cls.from_dict(doc, source)
+
+
+_PARAMS = ("targets", "model_params", "target_params", "k", "seed", "progress")
+
+
+class _Stepper:
+    """One fitted `ModalModel` as a rollout applies it: the mode functions as one
+    coefficient matrix, and the clauses' coverage cached by fact set.
+
+    The facts of a rolled-out scene repeat a few neighbourhoods, so the FOIL
+    side of the classifier runs once per distinct fact set; the LDAs and the
+    vote run on every step.
+    """
+
+    def __init__(self, model) -> None:
+        self.focus = model.focus
+        self.k = model.k
+        self.target_column = model.target_column_
+        self.columns = np.asarray(model.feature_columns_, dtype=np.int64)
+        self.lda_columns = np.asarray(model.lda_columns_, dtype=np.int64)
+        self.n_modes = len(model.modes_)
+        if self.n_modes:
+            self.coef = np.stack([m.coef_ for m in model.modes_], axis=1)
+            self.intercept = np.array([m.intercept_ for m in model.modes_])
+        self.classifier = model.classifier_
+        self.clauses = [] if self.classifier is None else self.classifier.clauses()
+        self.cache: dict[bytes, np.ndarray] = {}
+
+    def predict(self, Z: np.ndarray, facts: list) -> np.ndarray:
+        out = Z[:, self.target_column].copy()
+        if not self.n_modes:
+            return out
+        if self.classifier is None:
+            modes = np.zeros(len(Z), dtype=np.int64)
+        else:
+            modes = self.classifier.vote(Z[:, self.lda_columns], self._coverage(facts))["modes"]
+        known = modes < self.n_modes
+        if known.all():
+            return np.einsum("ij,ji->i", Z[:, self.columns], self.coef[:, modes]) + (
+                self.intercept[modes])
+        rows, picked = np.flatnonzero(known), modes[known]
+        out[rows] = np.einsum("ij,ji->i", Z[rows][:, self.columns], self.coef[:, picked]) + (
+            self.intercept[picked])
+        return out
+
+    def _coverage(self, facts: list) -> np.ndarray:
+        from modal.classifier import FactPatterns, clause_coverage
+
+        keys = [_fact_key(f) for f in facts]
+        cache = self.cache
+        missing = [i for i, key in enumerate(keys) if key not in cache]
+        if missing:
+            patterns = FactPatterns([facts[i] for i in missing])
+            covered = clause_coverage(self.clauses, patterns, self.focus)[patterns.row]
+            for i, row in zip(missing, covered, strict=True):
+                cache[keys[i]] = row
+        return np.stack([cache[key] for key in keys])
+
+
+def _fact_key(facts) -> bytes:
+    """The facts of one step as bytes: (predicate, object, object) numbers of a
+    `spatial.FactSet` over the dynamics' one layout, so equal keys are equal facts."""
+    rows = facts._rows
+    if not isinstance(rows, np.ndarray):
+        rows = np.asarray(rows, dtype=np.int64)
+    return rows.tobytes()
+
+
+def _check_targets(targets: object, layout) -> list[str]:
+    if isinstance(targets, str) or not isinstance(targets, Sequence) or not targets:
+        raise ModalError(f"targets must be a non-empty list of 'object.property' labels, "
+                         f"not {targets!r}")
+    out = []
+    for t in targets:
+        if not isinstance(t, str) or t.count(".") != 1 or "" in t.split("."):
+            raise ModalError(f"a target must be 'object.property' such as 'ball.vx', not {t!r}")
+        if t not in layout.labels:
+            shown = ", ".join(layout.labels[:8])
+            raise ModalError(f"target {t!r} is not a column of the state ({shown}, ...)")
+        if t in out:
+            raise ModalError(f"target {t!r} is given twice")
+        out.append(t)
+    return out
+
+
+def _transitions(data, next_states, layout):
+    from spatial import Layout
+    from spatial.physics import Dataset
+
+    if isinstance(data, Dataset):
+        if next_states is not None or layout is not None:
+            raise ModalError("a Dataset carries its next states and layout: pass neither")
+        return np.asarray(data.states), np.asarray(data.next_states), data.layout
+    if not isinstance(layout, Layout):
+        raise ModalError("state arrays need their next_states and layout= (a spatial.Layout)")
+    try:
+        S = np.asarray(data, dtype=np.float64)
+        N = np.asarray(next_states, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise ModalError(f"states and next_states must be numeric arrays: {err}") from None
+    if S.ndim != 2 or S.shape[1] != layout.size or N.shape != S.shape:
+        raise ModalError(f"states {S.shape} and next_states {N.shape} must both be "
+                         f"(rows, {layout.size}) for this layout")
+    return S, N, layout
+
+
+def _permutation(given, model) -> np.ndarray:
+    """perm[j] = the column of `given` holding the model layout's column j."""
+    try:
+        if sorted(given.names) != sorted(model.names):
+            raise ValueError("other objects")
+        for name in model.names:
+            if given[name] != model[name]:
+                raise ValueError(f"object {name!r} differs")
+        return np.array([given.index(o, p) for o, p in model.columns], dtype=np.int64)
+    except ValueError as err:
+        raise ModalError(f"the state's layout does not describe the dynamics' objects ({err}): "
+                         f"{given!r} vs {model!r}") from None
+
+
+def save_trajectory(path: str | os.PathLike, predicted: np.ndarray, simulated: np.ndarray,
+                    layout, error: np.ndarray, meta: Mapping[str, object]) -> None:
+    """Write a rollout and its simulated truth to one .npz, atomically.
+
+    Arrays `predicted`, `simulated` ((steps + 1, d) states), `labels` (the d
+    column labels), `error` (the position error at each step, m) and `meta`
+    (JSON: `meta` plus the layout).
+    """
+    doc = json.dumps({**meta, "layout": layout.to_dict()})
+
+    def write(out) -> None:
+        np.savez_compressed(out, predicted=predicted, simulated=simulated,
+                            labels=np.array(layout.labels), error=error, meta=np.array(doc))
+
+    _write_atomically(path, write)
+
+
+def _write_atomically(path: str | os.PathLike, data) -> None:
+    """Write `data` (text, or a function writing to a binary file) to `path` through a
+    temporary file beside it and a rename, as `modal.modelfile.save_model` does:
+    the old file survives any failure."""
+    import tempfile
+
+    path = Path(path)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as err:
+        raise ModalError(f"cannot write {os.fspath(path)!r}: {err.strerror or err}") from None
+    try:
+        with os.fdopen(fd, "wb") as out:
+            umask = os.umask(0)
+            os.umask(umask)
+            os.fchmod(out.fileno(), 0o666 & ~umask)
+            if callable(data):
+                data(out)
+            else:
+                out.write(data.encode("utf-8"))
+            out.flush()
+            os.fsync(out.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

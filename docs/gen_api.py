@@ -71,6 +71,8 @@ PAGES: dict[str, tuple[str, str, list[tuple[str, list[tuple[str, list[str]]]]]]]
                 [
                     ("Generating data", ["generate", "run_block", "Block", "protocol", "Protocol",
                                          "TRAIN_SEEDS", "TEST_SEEDS"]),
+                    ("The frozen protocol", ["PROTOCOL_VERSION", "fingerprint", "HELDOUT",
+                                             "SeedSet", "DEVELOPMENT_SEEDS", "seed_status"]),
                     ("Datasets", ["Dataset"]),
                     ("The room", ["Room", "RoomConstants", "CONSTANTS", "LAYOUT", "ramp_normal"]),
                     ("Configurations", ["CONFIGS", "CONFIG_NAMES", "Config", "config_index",
@@ -114,6 +116,12 @@ NOTES = {
     "and configuration.",
     "spatial.physics.TEST_SEEDS": "The paper protocol's test seeds, disjoint from the "
     "training seeds.",
+    "spatial.physics.PROTOCOL_VERSION": "The version of the room's generator and protocol "
+    "(2 since 2026-12-18); `fingerprint()` hashes it with the generator's source.",
+    "spatial.physics.DEVELOPMENT_SEEDS": "(train, test) seeds the learners and the room were "
+    "developed with, by name; every seed below 1000 counts as seen.",
+    "spatial.physics.HELDOUT": "The three held-out `SeedSet`s, A, B and C, never used while "
+    "developing; a claim's headline is the worst of the three.",
     "spatial.physics.CONSTANTS": "The paper's room settings, `RoomConstants()`: the default "
     "of every function that simulates or classifies.",
     "spatial.physics.CONFIG_NAMES": "The names of `CONFIGS`, in the same order (a "

@@ -80,6 +80,17 @@ class Settings:
         )
 
     @classmethod
+    def heldout(cls, name: str, seed: int = 0) -> Settings:
+        """The full protocol on held-out seed set `name` ("A", "B" or "C"): the claims' data."""
+        from spatial.physics import HELDOUT
+
+        if name not in HELDOUT:
+            raise ModalError(f"no held-out seed set {name!r} (there are {', '.join(HELDOUT)})")
+        sets = HELDOUT[name]
+        return cls(train_seeds=sets.train, test_seeds=sets.test, seed=seed,
+                   name=f"heldout {name}")
+
+    @classmethod
     def tiny(cls, seed: int = 0) -> Settings:
         """A few configurations and short blocks: seconds, for tests."""
         return cls(
@@ -606,6 +617,7 @@ def _collect(ctx: Context, keys: list[list[tuple[int, ...]]], done: dict, has_mo
         timing=_timing(done),
         data=_data_summary(ctx),
         seeds={
+            **protocol_record(ctx.settings),
             "train": list(ctx.settings.train_seeds), "test": list(ctx.settings.test_seeds),
             "order_seed": ctx.settings.seed, "learner_seed": ctx.settings.seed,
             "orders": [[int(b) for b in order] for order in ctx.orders],
@@ -616,6 +628,18 @@ def _collect(ctx: Context, keys: list[list[tuple[int, ...]]], done: dict, has_mo
         model_texts=texts,
         mode_counts=counts,
     )
+
+
+def protocol_record(settings: Settings) -> dict[str, Any]:
+    """The frozen protocol a run measured: version, content hash, whether its seeds are held out."""
+    from spatial.physics import PROTOCOL_VERSION, fingerprint, seed_status
+
+    train, test = seed_status(settings.train_seeds), seed_status(settings.test_seeds)
+    return {
+        "protocol_version": PROTOCOL_VERSION,
+        "protocol_hash": fingerprint(),
+        "status": train if train == test else "development",
+    }
 
 
 def _timing(done: dict) -> dict[str, Any]:

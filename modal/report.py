@@ -357,6 +357,7 @@ def report_markdown(data: Mapping[str, Any]) -> str:
         f"over the {n_orders} orders with the 5th–95th percentile range in brackets. "
         f"Run time {data['seconds']:.0f} s with {data['timing'].get('jobs')} processes.",
         "",
+        *_protocol_line(data["seeds"]),
     ]
     if not available:
         why = ("it failed: " + "; ".join(data["errors"]) if data.get("errors")
@@ -381,6 +382,16 @@ def report_markdown(data: Mapping[str, Any]) -> str:
     lines += _checks_section(data)
     lines += _timing_section(data)
     return "\n".join(lines) + "\n"
+
+
+def _protocol_line(seeds: Mapping[str, Any]) -> list[str]:
+    if "protocol_hash" not in seeds:
+        return []
+    status = seeds["status"]
+    note = ("seeds never used while developing" if status.startswith("heldout")
+            else "development seeds: not a claim")
+    return [f"Protocol version {seeds['protocol_version']}, hash `{seeds['protocol_hash'][:16]}`; "
+            f"{status} ({note}).", ""]
 
 
 def _seeds(values: Sequence[int]) -> str:

@@ -365,3 +365,30 @@ def test_engine_contacts_are_the_scene_contacts(train):
         graph = train.scene(int(i)).graph
         scene_contacts = [graph["ball"][name]["contact"] for name in others]
         assert scene_contacts == train.contacts[i, 1:].tolist(), (i, train.config_name(int(i)))
+
+
+FROZEN = "d1d99efead400aad9cc10e6091f8d4c0de00df1259997d05b2b6c84b0ce79873"
+
+
+def test_the_protocol_is_frozen():
+    # Held-out results hold only for the room they were measured on: a change to the
+    # generator must bump PROTOCOL_VERSION, and the held-out sets be measured again.
+    from spatial.physics import fingerprint
+
+    assert fingerprint() == FROZEN, (
+        "the room's generator changed: bump PROTOCOL_VERSION, re-run the held-out protocol "
+        "(python -m bench.reproduce) and update FROZEN"
+    )
+
+
+def test_heldout_sets_are_disjoint_and_unseen():
+    from spatial.physics import DEVELOPMENT_SEEDS, HELDOUT, seed_status
+    from spatial.physics.protocol import SEEN_BELOW
+
+    seen = {s for a, b in DEVELOPMENT_SEEDS.values() for s in (*a, *b)}
+    heldout = [s for h in HELDOUT.values() for s in (*h.train, *h.test)]
+    assert len(heldout) == len(set(heldout)) == 18
+    assert not seen & set(heldout)
+    assert min(heldout) >= SEEN_BELOW > max(seen)
+    assert seed_status(HELDOUT["B"].test) == "heldout B"
+    assert seed_status((0, 1, 2)) == "development"

@@ -29,6 +29,12 @@ _LAZY = {
     "Protocol": "protocol",
     "TRAIN_SEEDS": "protocol",
     "TEST_SEEDS": "protocol",
+    "PROTOCOL_VERSION": "protocol",
+    "DEVELOPMENT_SEEDS": "protocol",
+    "HELDOUT": "protocol",
+    "SeedSet": "protocol",
+    "fingerprint": "protocol",
+    "seed_status": "protocol",
 }
 
 __all__ = [

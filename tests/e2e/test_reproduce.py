@@ -278,3 +278,24 @@ def test_a_model_failing_in_one_order_is_reported_over_the_others(tmp_path, monk
     flat = next(r for r in data["table1"] if (r["model"], r["mode"]) == ("vx", "flat"))
     assert flat["orders_run"] == 1 and flat["by_order"][0] is None
     assert "failed in some runs" in (tmp_path / "report.md").read_text()
+
+
+def test_results_record_the_frozen_protocol(tiny_run):
+    from spatial.physics import PROTOCOL_VERSION, fingerprint
+
+    _, data = tiny_run
+    seeds = data["seeds"]
+    assert seeds["protocol_version"] == PROTOCOL_VERSION
+    assert seeds["protocol_hash"] == fingerprint()
+    assert seeds["status"] == "development"
+    assert seeds["train"] == [0] and seeds["test"] == [100]
+
+
+def test_heldout_settings_use_the_heldout_seeds():
+    from spatial.physics import HELDOUT
+
+    s = Settings.heldout("C")
+    assert (s.train_seeds, s.test_seeds) == (HELDOUT["C"].train, HELDOUT["C"].test)
+    assert experiment.protocol_record(s)["status"] == "heldout C"
+    with pytest.raises(ModalError, match="no held-out seed set 'D'"):
+        Settings.heldout("D")

@@ -3,8 +3,10 @@
 import pytest
 
 from foilkit import TaskError
-from foilkit.foil6 import parse_foil6, split_unescaped
+from foilkit.facts import FactBase
+from foilkit.foil6 import format_foil6, parse_foil6, split_unescaped, write_foil6
 from foilkit.task import Task
+from foilkit.terms import Atom, Const
 
 LISTS = """\
 X: 1, 2.
@@ -188,3 +190,107 @@ def test_binary_file_is_a_task_error(tmp_path):
     path.write_bytes(b"\xff\xfe\x00garbage")
     with pytest.raises(TaskError, match="bin.d: not a text file"):
         Task.from_foil6(path)
+
+
+# -- writing ----------------------------------------------------------------------
+
+
+def _facts(fb):
+    return {
+        (key, tuple(fb.symbols.values(row)))
+        for key in fb.predicates()
+        for row in fb.relation(*key).tolist()
+    }
+
+
+def _same_task(back, task, left_out=frozenset()):
+    assert (back.target, back.arity) == (task.target, task.arity)
+    assert back.pos == task.pos and back.neg == task.neg
+    assert back.test_pos == task.test_pos and back.test_neg == task.test_neg
+    assert _facts(back.background) == {f for f in _facts(task.background) if f[0] not in left_out}
+
+
+def test_a_d_file_written_back_reads_the_same():
+    (task,) = parse_foil6(LISTS, filename="lists.d")
+    text = format_foil6(task)
+    (back,) = parse_foil6(text, filename="again.d")
+    _same_task(back, task)
+    assert back.types == task.types and back.modes == task.modes
+    assert back.constants == task.constants
+    assert {t: set(v) for t, v in back.domains.items()} == {
+        t: set(v) for t, v in task.domains.items()
+    }
+
+
+def test_continuous_and_ordered_types_are_written_as_declared():
+    text = "*N: 2, 0, 1.\nS: continuous.\n\nbig(N,S)\n0,2.5\n;\n1,0.5\n.\n*succ(N,N)\n0,1\n.\n"
+    (task,) = parse_foil6(text)
+    written = format_foil6(task)
+    assert "*N: 2, 0, 1." in written and "S: continuous." in written
+    (back,) = parse_foil6(written)
+    _same_task(back, task)
+    assert back.continuous == {"S"} and back.ordered == {"N"}
+
+
+def test_a_task_directory_becomes_a_d_file_with_its_bias(tmp_path):
+    (tmp_path / "bk.pl").write_text(
+        "parent(ann,bob).\nparent(bob,cid).\nparent(cid,dan).\nmale(bob).\n"
+        "grand(X,Y) :- parent(X,Z), parent(Z,Y).\n"
+    )
+    (tmp_path / "exs.pl").write_text(
+        "pos(gp(ann,cid)).\npos(bob_gp(bob,dan)).\nneg(gp(bob,cid)).\n".replace("bob_gp", "gp")
+    )
+    (tmp_path / "bias.pl").write_text(
+        "head_pred(gp,2).\nbody_pred(parent,2).\nbody_pred(grand,2).\n"
+        "type(gp,(person,person)).\ntype(parent,(person,person)).\n"
+        "type(grand,(person,person)).\ndirection(parent,(in,out)).\n"
+    )
+    task = Task.from_directory(tmp_path)
+    text = format_foil6(task)
+    # The bias keeps male/1 out; grand/2 is written as the facts its rule derives.
+    assert "male" not in text
+    assert "*parent(person,person) #-" in text
+    (back,) = parse_foil6(text)
+    _same_task(back, task, left_out={("male", 1)})
+    assert back.types[("gp", 2)] == ("person", "person")
+    assert back.directions == {("parent", 2): ("in", "out")}
+
+
+def test_closed_world_tasks_are_written_without_negatives():
+    (task,) = parse_foil6("T: a, b.\n\np(T)\na\n.\n*q(T)\nb\n.\n")
+    text = format_foil6(task)
+    assert ";" not in text
+    (back,) = parse_foil6(text)
+    assert back.neg is None
+
+
+def test_delimiters_in_constants_are_escaped():
+    text = "T: a\\,b, c\\.d, e\\:f, g\\|h.\n\np(T,T)\na\\,b,c\\.d\ne\\:f,g\\|h\n;\ng\\|h,a\\,b\n.\n"
+    (task,) = parse_foil6(text)
+    _same_task(parse_foil6(format_foil6(task))[0], task)
+
+
+@pytest.mark.parametrize("bad", ["?", " padded"])
+def test_constants_foil6_cannot_hold_are_task_errors(bad):
+    bk = FactBase()
+    bk.add_tuples("q", [(bad,)])
+    task = Task(bk, "p", 1, pos=[("a",)], neg=[(bad,)])
+    with pytest.raises(TaskError, match="cannot be written to a FOIL 6 file"):
+        format_foil6(task)
+
+
+def test_interpretations_and_closed_continuous_targets_are_task_errors():
+    red = Atom("red", (Const("b1"),))
+    scenes = Task.from_interpretations("hit", 1, [([red], ["b1"], True), ([], ["b1"], False)])
+    with pytest.raises(TaskError, match="interpretations"):
+        format_foil6(scenes)
+    (task,) = parse_foil6("S: continuous.\n\nbig(S)\n2.5\n.\n")
+    with pytest.raises(TaskError, match="closed world"):
+        format_foil6(task)
+
+
+def test_write_foil6_writes_a_file(tmp_path):
+    (task,) = parse_foil6(LISTS)
+    write_foil6(task, tmp_path / "out.d")
+    (back,) = Task.from_foil6(tmp_path / "out.d")
+    _same_task(back, task)

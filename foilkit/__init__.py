@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import importlib
 
-from .errors import DatalogError, FoilkitError, ParseError, TaskError
+from .errors import DatalogError, FileError, FoilkitError, ParseError, TaskError
 from .facts import FactBase, SymbolTable
 from .terms import Atom, Clause, Compound, Const, Directive, ListTerm, Literal, Program, Var
 
@@ -38,6 +38,7 @@ __all__ = [
     "DatalogError",
     "Directive",
     "FactBase",
+    "FileError",
     "FoilkitError",
     "ListTerm",
     "Literal",

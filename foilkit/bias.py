@@ -117,14 +117,10 @@ def statements(text: str) -> Iterator[tuple[int, str]]:
 
 def read_bias(path: str | Path) -> Bias:
     """Read a `bias.pl` file (errors and warnings name it)."""
+    from .fileio import read_text
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as err:
-        raise TaskError(f"{path}: not a text file ({err.reason})") from None
-    except OSError as err:
-        raise TaskError(f"{path}: cannot read: {err.strerror or err}") from None
-    return parse_bias(text, filename=str(path))
+    return parse_bias(read_text(path, error=TaskError), filename=str(path))
 
 
 def parse_bias(text: str, filename: str = "bias.pl") -> Bias:

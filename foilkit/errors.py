@@ -64,3 +64,8 @@ class DatalogError(FoilkitError):
 
 class TaskError(FoilkitError):
     """A learning task that cannot be learned from as given."""
+
+
+class FileError(FoilkitError):
+    """A file that cannot be read or written (missing, not text, a directory,
+    read-only); the message names the path as it was given."""

@@ -84,14 +84,10 @@ class _Relation:
 
 def read_foil6(path: str | Path) -> list[Task]:
     """The tasks of a `.d` file: one per target relation, in file order."""
+    from .fileio import read_text
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as err:
-        raise TaskError(f"{path}: not a text file ({err.reason})") from None
-    except OSError as err:
-        raise TaskError(f"{path}: cannot read: {err.strerror or err}") from None
-    return parse_foil6(text, filename=str(path))
+    return parse_foil6(read_text(path, error=TaskError), filename=str(path))
 
 
 def split_unescaped(text: str, sep: str) -> list[str]:

@@ -298,12 +298,9 @@ def parse_target(spec: str | None) -> tuple[str, int | None] | None:
 
 
 def _read_text(path: Path) -> str:
-    try:
-        return path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as err:
-        raise TaskError(f"{path}: not a text file ({err.reason})") from None
-    except OSError as err:
-        raise TaskError(f"{path}: cannot read: {err.strerror or err}") from None
+    from .fileio import read_text
+
+    return read_text(path, error=TaskError)
 
 
 def read_task_directory(path: str | Path, target: str | None = None) -> Task:
@@ -348,11 +345,17 @@ def _read_one(root: Path, target: str | None, fallback_bias: Path | None = None)
         key[1],
         pos=pos,
         neg=neg,
-        name={"train": root.parent.name, "test": f"{root.parent.name}/test"}.get(
-            root.name, root.name
-        ),
+        name=_task_name(root),
         warnings=warnings,
         **kwargs,
+    )
+
+
+def _task_name(root: Path) -> str:
+    """The directory's name (`foilkit learn .` names the current one); `name/test` for a split."""
+    root = root.resolve()
+    return {"train": root.parent.name, "test": f"{root.parent.name}/test"}.get(
+        root.name, root.name
     )
 
 

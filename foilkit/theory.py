@@ -18,23 +18,23 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 from collections.abc import Iterable, Sequence
-from pathlib import Path
 
 import numpy as np
 
 from .bindings import Lit, Store, Table, body_covers, existence_only, extend
 from .errors import FoilkitError, TaskError
 from .facts import FactBase, unique_rows
-from .terms import COMPARISONS, Atom, Clause, Const, Literal, Program, Var
+from .fastfacts import unquote
+from .fileio import atomic_write, read_text
+from .terms import COMPARISONS, Atom, Clause, Const, Literal, Program, Var, quote_atom
 
 # Rows a recursive call may expand to when some of its arguments are unbound, and rows a
 # join may make while the fixpoint is evaluated top-down (past it, the theory is too costly).
 _CALL_LIMIT = 5_000_000
 
 _FLIP = {"<": ">", ">": "<", "=<": ">=", ">=": "=<", "=": "=", "\\=": "\\="}
-_HEADER = re.compile(r"^%\s*(target|interpretations):\s*(\S+)\s*$", re.M)
+_HEADER = re.compile(r"^%[ \t]*(target|interpretations):[ \t]*(\S.*?)[ \t]*$", re.M)
 
 
 def var_name(i: int) -> str:
@@ -182,7 +182,8 @@ class Theory:
         return "\n".join(map(str, self.clauses))
 
     def __repr__(self) -> str:
-        return f"<Theory {self.target}/{self.arity}: {len(self.clauses)} clauses>"
+        n = len(self.clauses)
+        return f"<Theory {quote_atom(self.target)}/{self.arity}: {n} clause{'s' * (n != 1)}>"
 
     def __len__(self) -> int:
         return len(self.clauses)
@@ -276,27 +277,19 @@ class Theory:
         """The theory as a loadable file: a comment header, then one clause per line."""
         head = (
             "% foilkit theory\n"
-            f"% target: {self.target}/{self.arity}\n"
+            f"% target: {quote_atom(self.target)}/{self.arity}\n"
             f"% interpretations: {str(self.interpretations).lower()}\n"
         )
         return head + "".join(f"{c}\n" for c in self.clauses)
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write `to_text()` to `path` atomically (a temporary file, then a rename)."""
-        path = Path(path)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(self.to_text())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        """Write `to_text()` to `path` atomically (foilkit.fileio.atomic_write)."""
+        atomic_write(path, self.to_text(), what="theory file")
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Theory:
-        text = Path(path).read_text(encoding="utf-8")
-        return cls.from_text(text, source=str(path))
+        text = read_text(path, what="theory file")
+        return cls.from_text(text, source=os.fspath(path))
 
     @classmethod
     def from_text(cls, text: str, source: str = "<text>") -> Theory:
@@ -307,6 +300,11 @@ class Theory:
         clauses = parse_program(text).clauses
         if "target" in header:
             name, _, arity = header["target"].rpartition("/")
+            if name.startswith("'") and name.endswith("'") and len(name) > 1:
+                try:
+                    name = unquote(name)
+                except ValueError:
+                    name = ""
             if not name or not arity.isdigit():
                 raise FoilkitError(f"{source}: bad target line {header['target']!r}")
             target, n = name, int(arity)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -55,13 +54,10 @@ def _curve(ax: Any, blocks: list[int], curve: Mapping[str, list[float]] | None, 
 
 def _save(fig: Any, path: str | os.PathLike[str]) -> None:
     """Write the PNG beside its final name, then rename: no half-written figure."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    try:
-        fig.savefig(tmp, dpi=130)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    from foilkit.fileio import atomic_write
+
+    atomic_write(path, lambda out: fig.savefig(out, format="png", dpi=130), error=ModalError,
+                 what="figure")
 
 
 def _axes_blocks(ax: Any, blocks: list[int]) -> None:

@@ -31,8 +31,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
@@ -130,36 +128,18 @@ def _column(value: object, d: int) -> int:
 
 def save_model(model, path: str | os.PathLike) -> None:
     """Write `model` to `path` atomically: the old file survives any failure."""
-    path = Path(path)
+    from foilkit.fileio import atomic_write
+
     text = json.dumps(model_to_dict(model), indent=1, allow_nan=False)
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as err:
-        raise ModalError(f"cannot write model file {os.fspath(path)!r}: "
-                         f"{err.strerror or err}") from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as out:
-            out.write(text)
-            out.write("\n")
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, text + "\n", error=ModalError, what="model file")
 
 
 def load_model(path: str | os.PathLike):
     """Read a model file; ModalError if it is missing, not JSON or not a model."""
+    from foilkit.fileio import read_text
+
     source = os.fspath(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ModalError(f"cannot read model file {source!r}: no such file") from None
-    except UnicodeDecodeError:
-        raise ModalError(f"{source}: not a model file (not UTF-8 text)") from None
-    except OSError as err:
-        raise ModalError(f"cannot read model file {source!r}: {err.strerror or err}") from None
+    text = read_text(path, error=ModalError, what="model file")
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as err:

@@ -37,21 +37,10 @@ TARGETS = {"ratio": 0.05, "lwr_factor": 10.0}
 
 
 def atomic_write(path: str | os.PathLike[str], text: str) -> None:
-    """Write `text` to `path` through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as out:
-            out.write(text)
-            out.flush()
-            os.fsync(out.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write `text` to `path` completely or not at all (foilkit.fileio.atomic_write)."""
+    from foilkit.fileio import atomic_write as write_file
+
+    write_file(path, text, error=ModalError)
 
 
 def versions() -> dict[str, str | None]:

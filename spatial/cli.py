@@ -73,6 +73,10 @@ def run_world(args: argparse.Namespace) -> int:
         return 0
     if args.seeds is None or args.out is None:
         raise PhysicsError("give --seeds and --out (or --list to see the configurations)")
+    from foilkit.fileio import check_writable
+
+    # Before the simulation, so a bad --out fails at once.
+    check_writable(args.out, error=PhysicsError, what="dataset")
     configs = [c.strip() for c in args.configs.split(",")] if args.configs else None
     dataset = generate(args.seeds, configs, args.steps, progress=not args.quiet)
     dataset.save(args.out)

@@ -80,7 +80,7 @@ def test_failed_save_keeps_the_previous_file(fitted, tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(modelfile.os, "replace", broken_replace)
-    with pytest.raises(OSError, match="disk full"):
+    with pytest.raises(ModalError, match="cannot write model file .*model.json: disk full"):
         model.save(path)
     monkeypatch.undo()
     assert path.read_bytes() == before
@@ -119,7 +119,7 @@ def test_a_write_interrupted_after_the_first_bytes_leaves_no_partial_file(fitted
         raise OSError("I/O error")
 
     monkeypatch.setattr(modelfile.os, "fsync", fsync)
-    with pytest.raises(OSError):
+    with pytest.raises(ModalError, match="I/O error"):
         model.save(path)
     monkeypatch.undo()
     assert path.read_bytes() == before and os.listdir(tmp_path) == ["model.json"]
@@ -175,10 +175,10 @@ def test_truncated_foreign_and_missing_files(fitted, tmp_path):
     with pytest.raises(ModalError, match="not a complete model file"):
         ModalModel.load(path)
     path.write_bytes(b"\xff\xfe\x00binary")
-    with pytest.raises(ModalError, match="not UTF-8"):
+    with pytest.raises(ModalError, match="not a text file"):
         ModalModel.load(path)
     path.write_text("[1, 2]")
     with pytest.raises(ModalError, match="a JSON object is expected"):
         ModalModel.load(path)
-    with pytest.raises(ModalError, match="no such file"):
+    with pytest.raises(ModalError, match="No such file"):
         ModalModel.load(tmp_path / "absent.json")

@@ -132,10 +132,10 @@ def _sorted(facts: FactBase, rows: np.ndarray) -> np.ndarray:
 
 def run(args: argparse.Namespace) -> int:
     from ..datalog import evaluate
+    from ..fileio import read_text
     from ..parser import parse_program
 
-    with open(args.file, encoding="utf-8") as f:
-        text = f.read()
+    text = read_text(args.file)
     try:
         query = _query_atom(args.query, args.dialect) if args.query else None
         facts = FactBase()

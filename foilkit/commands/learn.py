@@ -41,6 +41,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of negative sampling")
     parser.add_argument("--save", metavar="FILE", help="also save the theory to FILE")
+    parser.add_argument(
+        "--force", action="store_true", help="let --save replace an existing file"
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no warnings")
     parser.add_argument(
         "-v", "--verbose", action="count", default=0,
@@ -83,10 +86,36 @@ def _summary(task: Task, score: dict, test: dict | None, model) -> str:
     return line + (" (stopped at the time limit)" if model.timed_out_ else "")
 
 
+def input_files(path: Path) -> list[Path]:
+    """The files a task at `path` is read from (a .d file, or a directory's .pl files)."""
+    if not path.is_dir():
+        return [path]
+    folders = [path] + [path / sub for sub in ("train", "test") if (path / sub).is_dir()]
+    return [f / name for f in folders for name in ("bk.pl", "exs.pl", "bias.pl")]
+
+
+def check_save(save: str, inputs: list[Path], force: bool) -> None:
+    """Refuse a --save that would overwrite the task's own files, or any file without --force."""
+    target = Path(save)
+    if target.is_dir():
+        raise TaskError(f"--save {save}: it is a directory; give a file name")
+    for source in inputs:
+        if source.exists() and target.exists() and target.samefile(source):
+            raise TaskError(
+                f"--save {save}: that is an input file of the task ({source}); "
+                "choose another file"
+            )
+    if target.exists() and not force:
+        raise TaskError(f"--save {save}: the file exists; add --force to replace it")
+
+
 def run(args: argparse.Namespace) -> int:
+    from ..fileio import atomic_write
     from ..foil import FOIL
 
     with task_source(args) as path:
+        if args.save:
+            check_save(args.save, input_files(path), args.force)
         tasks = read_tasks(path, target=args.target)
     if args.save and len(tasks) > 1:
         raise TaskError(f"{path} has {len(tasks)} targets; --save needs one (use --target)")
@@ -103,8 +132,6 @@ def run(args: argparse.Namespace) -> int:
         train = theory.score(task)
         test = test_score(theory, task)
         text = str(theory) if len(theory) else f"% no clauses for {task.target}/{task.arity}"
-        if args.save:
-            theory.save(args.save)
         if not args.json:
             print(text, flush=True)
         if not args.quiet:
@@ -133,4 +160,7 @@ def run(args: argparse.Namespace) -> int:
                     }
                 )
             )
+    if args.save:
+        # After the theory is printed, so a failed save loses nothing learned.
+        atomic_write(args.save, theory.to_text(), error=TaskError, what="theory")
     return 0

@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from foilkit.fileio import atomic_write
 
 from ..layout import Layout
 from ..scene import Scene
@@ -187,39 +187,25 @@ class Dataset:
         The arrays are written to a temporary file beside `path`, which then
         replaces `path` in one step.
         """
-        path = Path(path)
         meta = {
             "format": FORMAT,
             "layout": self.layout.to_dict(),
             "config_names": list(self.config_names),
             "constants": self.constants.to_dict(),
         }
-        try:
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        except OSError as err:
-            raise PhysicsError(
-                f"cannot write dataset {os.fspath(path)!r}: {err.strerror or err}"
-            ) from None
-        try:
-            with os.fdopen(fd, "wb") as out:
-                # mkstemp makes the file private; give it the mode open() would
-                umask = os.umask(0)
-                os.umask(umask)
-                os.fchmod(out.fileno(), 0o666 & ~umask)
-                np.savez_compressed(
-                    out, meta=np.array(json.dumps(meta)),
-                    **{k: getattr(self, k) for k in _ARRAYS},
-                )
-                out.flush()
-                os.fsync(out.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        atomic_write(
+            path,
+            lambda out: np.savez_compressed(
+                out, meta=np.array(json.dumps(meta)), **{k: getattr(self, k) for k in _ARRAYS}
+            ),
+            error=PhysicsError,
+            what="dataset",
+        )
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Dataset:
         """Read a file written by `save`; PhysicsError if it is missing, truncated or foreign."""
+        _check_npz(path)
         try:
             with np.load(path, allow_pickle=False) as data:
                 arrays = {k: data[k] for k in (*_ARRAYS, "meta") if k in data.files}
@@ -254,6 +240,29 @@ class Dataset:
 
 
 _ARRAYS = ("states", "next_states", *_ROW_ARRAYS, "contacts")
+_ZIP_MAGIC = b"PK\x03\x04"
+
+
+def _check_npz(path: Any) -> None:
+    """A file that does not start as a zip archive is no .npz (numpy would try pickle)."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(len(_ZIP_MAGIC))
+    except FileNotFoundError:
+        raise PhysicsError(f"cannot read dataset {os.fspath(path)!r}: no such file") from None
+    except IsADirectoryError:
+        raise PhysicsError(
+            f"cannot read dataset {os.fspath(path)!r}: it is a directory, not a file"
+        ) from None
+    except OSError as err:
+        raise PhysicsError(
+            f"cannot read dataset {os.fspath(path)!r}: {err.strerror or err}"
+        ) from None
+    if head != _ZIP_MAGIC:
+        raise PhysicsError(
+            f"cannot read dataset {os.fspath(path)!r}: not a .npz file (one written by "
+            "`foilkit world --out` or Dataset.save)"
+        )
 
 
 def _read_meta(value: np.ndarray, path: Any) -> dict:

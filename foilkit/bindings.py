@@ -262,7 +262,11 @@ class Store:
         """The relation sorted on `bound` positions, rows filtered to `same` pairs equal."""
         cache_key = (key, bound, same, self.radix)
         probe = self._probes.get(cache_key)
-        if probe is None:
+        external = self.facts.externals.get(key) if key not in self._override else None
+        if probe is None and external is not None:
+            # Rows an outside engine computes as they are probed (foilkit/external.py).
+            probe = self._probes[cache_key] = external.probe(bound, same, self.radix)
+        elif probe is None:
             rows = self.rows(key)
             for i, j in same:
                 rows = rows[rows[:, i] == rows[:, j]]

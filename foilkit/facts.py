@@ -19,17 +19,19 @@ from itertools import islice
 import numpy as np
 
 from .keysets import RowCodec
-from .terms import Atom, Const, Var
+from .terms import Atom, Compound, Const, ListTerm, Var, ground_value, value_term
 
 Key = tuple[str, int]
-Value = str | int | float
+Value = str | int | float | Compound | ListTerm
 
 
 class SymbolTable:
     """Interns constant values (str, int, float) to dense integer ids.
 
     `1` and `1.0` are different constants (as in Prolog, where `1 = 1.0`
-    fails), so floats are keyed apart from the integers they equal.
+    fails), so floats are keyed apart from the integers they equal. Ground
+    lists and compound terms (`[1,2]`, `w(1,2)`) are values too, interned as
+    their frozen term objects and equal when the terms are.
     """
 
     def __init__(self) -> None:
@@ -61,8 +63,13 @@ class SymbolTable:
 
     @staticmethod
     def _normalise(value: object) -> Value:
+        if isinstance(value, Compound | ListTerm):
+            ground = ground_value(value)
+            if ground is None:
+                raise TypeError(f"a term value must be ground, not {value}")
+            return ground
         if isinstance(value, bool) or not isinstance(value, str | int | float | np.number):
-            raise TypeError(f"constants are str, int or float, not {value!r}")
+            raise TypeError(f"constants are str, int or float (or ground terms), not {value!r}")
         if isinstance(value, int | np.integer):
             return int(value)
         if isinstance(value, float | np.floating):
@@ -194,15 +201,11 @@ class SymbolTable:
         """
         if self._ranks is None or len(self._ranks) != len(self._values):
             vals = self._values
-            order = sorted(
-                range(len(vals)),
-                key=lambda i: (1, vals[i], 0) if isinstance(vals[i], str) else (0, 0, vals[i]),
-            )
+            order = sorted(range(len(vals)), key=lambda i: _standard_order(vals[i]))
             ranks = np.empty(len(vals), dtype=np.int64)
             rank, previous = -1, None
             for i in order:
-                v = vals[i]
-                key = (1, v) if isinstance(v, str) else (0, v)
+                key = _standard_order(vals[i])
                 if key != previous:
                     rank += 1
                     previous = key
@@ -223,9 +226,28 @@ def _kind(value: Value) -> int:
     return _FLOAT if cls is float else _OTHER
 
 
-def _as_float(value: Value) -> float:
-    """The float of a number (infinite past the float range), NaN for an atom."""
+def _standard_order(value: Value) -> tuple:
+    """A sort key of Prolog's standard order: numbers by value, atoms by characters,
+    then compound terms by arity, name and arguments (a list is `'[|]'(Head, Tail)`)."""
+    if isinstance(value, int | float):
+        return (0, value)
     if isinstance(value, str):
+        return (1, value)
+    if isinstance(value, Compound):
+        return (2, len(value.args), value.functor, *(_term_order(a) for a in value.args))
+    if not value.items:
+        return (1, "[]") if value.tail is None else _term_order(value.tail)
+    rest = ListTerm(value.items[1:], value.tail)
+    return (2, 2, "[|]", _term_order(value.items[0]), _standard_order(rest))
+
+
+def _term_order(term) -> tuple:
+    return _standard_order(term.value if isinstance(term, Const) else term)
+
+
+def _as_float(value: Value) -> float:
+    """The float of a number (infinite past the float range), NaN for an atom or term."""
+    if not isinstance(value, int | float):
         return np.nan
     try:
         return float(value)
@@ -396,6 +418,8 @@ class FactBase:
         self.columns: dict[Key, tuple[str, ...]] = {}
         #: Argument type names declared with a table's `types`.
         self.argument_types: dict[Key, tuple[str, ...]] = {}
+        #: Relations an outside engine computes on demand (foilkit/external.py), by key.
+        self.externals: dict[Key, object] = {}
         self.add_all(facts)
 
     # -- building -----------------------------------------------------------
@@ -483,6 +507,7 @@ class FactBase:
         out = FactBase(symbols=self.symbols)
         out.columns = dict(self.columns)
         out.argument_types = dict(self.argument_types)
+        out.externals = dict(self.externals)
         for key, rel in self._rels.items():
             if rel.encoded is not None and not rel.pending:
                 out._relation(key).replace_encoded(*rel.encoded)
@@ -561,7 +586,7 @@ class FactBase:
         """The facts of one predicate as `Atom`s."""
         values = self.symbols._values
         for row in self.relation(name, arity).tolist():
-            yield Atom(name, tuple(Const(values[i]) for i in row))
+            yield Atom(name, tuple(value_term(values[i]) for i in row))
 
     def _ids(self, values: Sequence[Value]) -> list[int] | None:
         out = []
@@ -596,7 +621,7 @@ class FactBase:
             return
         values = self.symbols._values
         for row in rows.tolist():
-            yield {v: Const(values[row[i]]) for v, i in first.items()}
+            yield {v: value_term(values[row[i]]) for v, i in first.items()}
 
     def _matches(self, atom: Atom) -> tuple[dict[Var, int], np.ndarray | None]:
         """(first position of each variable, the matching rows), None when none can match."""
@@ -666,7 +691,7 @@ class FactBase:
 
     def constants(self) -> list[Const]:
         """Every constant interned in this fact base's symbol table."""
-        return [Const(v) for v in self.symbols._values]
+        return [value_term(v) for v in self.symbols._values]
 
     def domain(self, name: str, arity: int, position: int) -> np.ndarray:
         """Sorted ids of the constants that occur at `position` of `name/arity`."""

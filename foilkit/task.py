@@ -24,13 +24,12 @@ import numpy as np
 
 from .errors import FoilkitError, TaskError
 from .facts import FactBase, SymbolTable
-from .terms import Atom, Clause, Compound, Const, Directive, ListTerm, Program
+from .terms import Atom, Clause, Compound, Const, ListTerm, Value, ground_value, value_term
 
 if TYPE_CHECKING:
     from .bias import Bias
 
 Key = tuple[str, int]
-Value = str | int | float
 
 # Error messages list this many offending examples, then say how many more.
 _SHOWN = 5
@@ -38,7 +37,7 @@ _SHOWN = 5
 
 def format_example(target: str, values: Sequence[Value]) -> str:
     """An example tuple as the Prolog atom a user would write."""
-    return str(Atom(target, tuple(Const(v) for v in values)))
+    return str(Atom(target, tuple(value_term(v) for v in values)))
 
 
 def listing(items: Sequence[str]) -> str:
@@ -55,11 +54,12 @@ def count(n: int, noun: str) -> str:
 
 def _as_values(example: Iterable[object], where: str) -> tuple[Value, ...]:
     values = []
-    for v in example:
-        if isinstance(v, Const):
-            v = v.value
-        if isinstance(v, bool) or not isinstance(v, str | int | float):
-            raise TaskError(f"{where}: example values are str, int or float, not {v!r}")
+    for given in example:
+        v = ground_value(given) if isinstance(given, Const | Compound | ListTerm) else given
+        if v is None or isinstance(v, bool) or not isinstance(v, Value):
+            raise TaskError(
+                f"{where}: example values are str, int or float (or ground terms), not {given!r}"
+            )
         values.append(v)
     return tuple(values)
 
@@ -329,7 +329,7 @@ def _read_one(root: Path, target: str | None, fallback_bias: Path | None = None)
         bias_path = fallback_bias
     bias = read_bias(bias_path) if bias_path.exists() else None
     warnings: list[str] = []
-    background = _read_background(root / "bk.pl", warnings)
+    background = _read_background(root / "bk.pl", warnings, bias)
     exs = root / "exs.pl"
     examples = _read_examples(exs)
     key = _choose_target(exs, target, bias, examples.found)
@@ -373,32 +373,10 @@ def _line_of(text: str, item: object) -> int | str:
     return "?"
 
 
-def _read_background(path: Path, warnings: list[str]) -> FactBase:
-    from .parser import parse_program
+def _read_background(path: Path, warnings: list[str], bias: Bias | None = None) -> FactBase:
+    from .background import read_background
 
-    text = _read_text(path)
-    background = FactBase()
-    program = parse_program(text, filename=str(path), facts=background)
-    rules, directives = [], []
-    for item in program.items:
-        if isinstance(item, Directive):
-            directives.append(f"line {_line_of(text, item)} {str(item)!r}")
-        elif item.is_fact and any(isinstance(a, Compound | ListTerm) for a in item.head.args):
-            raise TaskError(
-                f"{path}:{_line_of(text, item)}: fact {item} has a compound argument; "
-                "background facts hold constants only"
-            )
-        else:
-            rules.append(item)
-    if directives:
-        warnings.append(
-            f"{path}: ignored {count(len(directives), 'directive')}: {listing(directives)}"
-        )
-    if rules:
-        from .datalog import evaluate
-
-        background = evaluate(Program(tuple(rules)), background, filename=str(path))
-    return background
+    return read_background(path, warnings, bias)
 
 
 # One `pos(...)`/`neg(...)` example alone on a line, without quotes or comments:
@@ -464,11 +442,15 @@ def _read_examples(path: Path) -> _Examples:
             for row in facts.relation(*key).tolist():
                 examples.add(key, label == "pos", tuple(symbols.values(row)))
         for item in left.items:
+            values = _ground_args(item)
+            if values is not None:
+                examples.add(item.head.key, label == "pos", values)
+                continue
             raise TaskError(
                 f"{path}:{_line_of(chunk, item)}: expected pos(atom). or neg(atom). with "
                 f"constant arguments, not {label}({str(item)[:-1]})."
             )
-        examples.repeated += sum(1 for x in chunk_lines if x) - len(facts)
+        examples.repeated += sum(1 for x in chunk_lines if x) - len(facts) - len(left.items)
     rest_text = "\n".join(rest)
     for item in parse_program(rest_text, filename=str(path)).items:
         example = _example(item)
@@ -491,9 +473,19 @@ def _example(item: object) -> tuple[bool, str, tuple] | None:
     arg = head.args[0]
     if isinstance(arg, Const) and isinstance(arg.value, str):
         return head.pred == "pos", arg.value, ()
-    if isinstance(arg, Compound) and arg.functor and all(isinstance(a, Const) for a in arg.args):
-        return head.pred == "pos", arg.functor, tuple(a.value for a in arg.args)
+    if isinstance(arg, Compound) and arg.functor:
+        values = tuple(ground_value(a) for a in arg.args)
+        if None not in values:
+            return head.pred == "pos", arg.functor, values
     return None
+
+
+def _ground_args(item: object) -> tuple | None:
+    """The argument values of a ground fact (lists and compounds are values), else None."""
+    if not isinstance(item, Clause) or not item.is_fact:
+        return None
+    values = tuple(ground_value(a) for a in item.head.args)
+    return None if None in values else values
 
 
 def format_keys(keys: Iterable[Key]) -> str:

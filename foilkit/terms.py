@@ -292,3 +292,42 @@ class Program:
 
     def __str__(self) -> str:
         return "".join(f"{item}\n" for item in self.items)
+
+
+# A value is what a symbol table interns: an atom (str), a number, or a ground
+# list or compound term kept as its frozen term object.
+Value = str | int | float | Compound | ListTerm
+
+
+def ground_value(term: Term) -> Value | None:
+    """The value of a ground term (lists with a list tail flattened), None if not ground.
+
+        >>> ground_value(ListTerm((Const(1),), ListTerm((Const(2),))))
+        ListTerm(items=(Const(value=1), Const(value=2)), tail=None)
+    """
+    if isinstance(term, Const):
+        return term.value
+    if isinstance(term, Var):
+        return None
+    parts = [ground_value(a) for a in (term.args if isinstance(term, Compound) else term.items)]
+    if any(p is None for p in parts):
+        return None
+    if isinstance(term, Compound):
+        return Compound(term.functor, tuple(map(value_term, parts)))
+    items = tuple(map(value_term, parts))
+    tail = term.tail
+    if tail is not None:
+        rest = ground_value(tail)
+        if rest is None:
+            return None
+        if isinstance(rest, ListTerm):
+            return ListTerm(items + rest.items, rest.tail)
+        return ListTerm(items, value_term(rest))
+    return ListTerm(items)
+
+
+def value_term(value: Value) -> Term:
+    """The term of a value: a `Const` for atoms and numbers, the term itself otherwise."""
+    if isinstance(value, Compound | ListTerm):
+        return value
+    return Const(value)

@@ -243,3 +243,26 @@ def test_intern_array_matches_interning_one_by_one(values):
     ids = symbols.intern_array(array)
     assert [symbols.value(i) for i in ids.tolist()] == values
     assert symbols.values(range(len(symbols))) == reference.values(range(len(reference)))
+
+
+def test_ground_lists_and_compounds_are_values():
+    from foilkit.parser import parse_term
+    from foilkit.terms import ground_value
+
+    table = SymbolTable()
+    a = table.intern(parse_term("[1,2,3]"))
+    assert table.intern(ground_value(parse_term("[1|[2,3]]"))) == a
+    assert table.intern(parse_term("[1,2,3.0]")) != a
+    w = table.intern(parse_term("w(1,[a])"))
+    assert table.lookup(ground_value(parse_term("w(1,[a])"))) == w
+    for ident in (a, w):
+        value = table.value(ident)
+        assert ground_value(parse_term(str(value))) == value
+    assert np.isnan(table.numeric[[a, w]]).all()
+    with pytest.raises(TypeError, match="must be ground"):
+        table.intern(parse_term("[X]"))
+    # Standard order: numbers, atoms, then compounds by arity, name and arguments.
+    texts = ["f(b)", "[]", "z", "7", "f(a)", "g(a,a)"]
+    ids = [table.intern(ground_value(parse_term(t))) for t in texts]
+    ranks = table.ranks()[ids].tolist()
+    assert sorted(range(6), key=ranks.__getitem__) == [3, 1, 2, 4, 0, 5]

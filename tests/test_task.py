@@ -332,9 +332,10 @@ def test_non_ground_example(tmp_path):
         Task.from_directory(make_task(tmp_path, exs="pos(grandparent(ann,X)).\n"))
 
 
-def test_compound_background_fact(tmp_path):
-    with pytest.raises(TaskError, match=r"bk.pl:6: fact likes\(ann,f\(x\)\). has a compound"):
-        Task.from_directory(make_task(tmp_path, bk=BK + "likes(ann,f(x)).\n"))
+def test_compound_background_fact_is_a_value(tmp_path):
+    task = Task.from_directory(make_task(tmp_path, bk=BK + "likes(ann,f(x)).\nlen([a,b],2).\n"))
+    assert [str(a) for a in task.background.atoms("likes", 2)] == ["likes(ann,f(x))"]
+    assert [str(a) for a in task.background.atoms("len", 2)] == ["len([a,b],2)"]
 
 
 def test_missing_files_and_directories(tmp_path):
@@ -404,8 +405,10 @@ def test_bk_rules_are_evaluated_into_the_background(tmp_path):
     assert bg.contains_tuple("parent", ("ann", "bob"))
 
 
-def test_unsafe_bk_rule_is_a_datalog_error_naming_the_file(tmp_path):
+def test_unsafe_bk_rule_is_a_datalog_error_naming_the_file(tmp_path, monkeypatch):
     from foilkit import DatalogError
 
+    # With SWI-Prolog it would be a Prolog predicate (tests/test_background.py).
+    monkeypatch.setenv("FOILKIT_SWIPL", "")
     with pytest.raises(DatalogError, match="bk.pl"):
         Task.from_directory(make_task(tmp_path, bk=BK + "odd(X) :- \\+ parent(X,Y).\n"))

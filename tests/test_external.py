@@ -1,0 +1,89 @@
+"""FOIL over background predicates that only Prolog runs: binding tables extended through
+external relations, fetched in batches and cached."""
+
+from __future__ import annotations
+
+import pytest
+
+from foilkit import FOIL, Task, Theory
+from foilkit.bindings import Lit, Store, Table, extend, extension_counts
+from foilkit.parser import parse_term
+from foilkit.prolog import PrologWarning
+from foilkit.terms import ground_value
+from tests.prolog_support import require_prolog
+
+BK = "head([H|_],H).\ntail([_|T],T).\nempty([]).\nspin(X) :- repeat, fail.\n"
+EXS = """\
+pos(f([1,2,3],2)).
+pos(f([a,b],b)).
+pos(f([4,5,6,7],5)).
+pos(f([x,y,z],y)).
+neg(f([1,2,3],1)).
+neg(f([1,2,3],3)).
+neg(f([a,b],a)).
+neg(f([4,5,6,7],7)).
+neg(f([x,y,z],z)).
+"""
+BIAS = """\
+head_pred(f,2).
+body_pred(head,2).
+body_pred(tail,2).
+body_pred(empty,1).
+type(f,(list,element)).
+type(head,(list,element)).
+type(tail,(list,list)).
+type(empty,(list,)).
+direction(head,(in,out)).
+direction(tail,(in,out)).
+"""
+
+
+def v(text):
+    return ground_value(parse_term(text))
+
+
+@pytest.fixture
+def task(tmp_path):
+    require_prolog()
+    (tmp_path / "bk.pl").write_text(BK)
+    (tmp_path / "exs.pl").write_text(EXS)
+    (tmp_path / "bias.pl").write_text(BIAS)
+    return Task.from_directory(tmp_path)
+
+
+def test_foil_learns_through_prolog_predicates(task):
+    model = FOIL().fit(task)
+    assert str(model.theory_) == "f(A,B) :- tail(A,C), head(C,B)."
+    assert model.theory_.score(task)["accuracy"] == 1.0
+
+
+def test_covers_asks_prolog_about_values_never_seen(task):
+    theory = Theory.from_text("f(A,B) :- tail(A,C), head(C,B).")
+    examples = [(v("[p,q,r]"), "q"), (v("[p,q,r]"), "p"), (v("[9,8]"), 8), (v("[1]"), 1)]
+    assert theory.covers(examples, task.background).tolist() == [True, False, True, False]
+
+
+def test_each_distinct_input_is_asked_once_and_cached(task):
+    fb = task.background
+    store = Store(fb)
+    tail = fb.externals[("tail", 2)]
+    rows = store.intern([(v("[1,2]"),), (v("[1,2]"),), (v("[3]"),)])
+    table = Table.start(rows)
+    assert extension_counts(store, table, Lit("tail", (0, 1))).tolist() == [1, 1, 1]
+    assert tail.calls == 2
+    out = extend(store, table, Lit("tail", (0, 1)))
+    assert [fb.symbols.value(i) for i in out.cols[1]] == [v("[2]"), v("[2]"), v("[]")]
+    extend(Store(fb), table, Lit("tail", (0, 1)))
+    assert tail.calls == 2
+    # Both arguments bound: the declared input is what is sent.
+    both = store.intern([(v("[1,2]"), v("[2]")), (v("[1,2]"), v("[1]"))])
+    assert extension_counts(store, Table.start(both), Lit("tail", (0, 1))).tolist() == [1, 0]
+    assert tail.calls == 2
+
+
+def test_a_predicate_over_budget_counts_as_false_with_a_warning(task):
+    fb = task.background
+    fb.externals[("spin", 1)].engine.time_limit = 0.2
+    theory = Theory.from_text("f(A,B) :- spin(A), head(A,B).")
+    with pytest.warns(PrologWarning, match="spin/1 ran past its time budget"):
+        assert theory.covers([(v("[1]"), 1)], fb).tolist() == [False]

@@ -8,9 +8,11 @@ Understood declarations (the names modern ILP systems use):
 - `max_vars(N).`, `max_body(N).`, `max_clauses(N).`
 - `enable_recursion.`
 
-Anything else — solver constraints `:- ...`, other directives, facts foilkit
-has no use for, text that is not clause syntax at all — is skipped, and
-`Bias.warning()` names all of it in one line.
+Anything else that is well formed — other facts and rules, directives, and
+solver constraints `:- ...` (even in another system's syntax, such as
+Popper's `#count`) — is skipped, and `Bias.warning()` names all of it in one
+line. A statement that is not clause syntax and not a constraint (a
+declaration missing its `).`) is a ParseError at its line.
 
     >>> bias = parse_bias("head_pred(f,1).\\nbody_pred(has_car,2).\\nallow_singletons.\\n")
     >>> bias.heads, bias.body
@@ -132,6 +134,9 @@ def parse_bias(text: str, filename: str = "bias.pl") -> Bias:
         try:
             items = parse_program(statement).items
         except ParseError:
+            if not statement.startswith(":-"):
+                # Parsed again in place, so the error points into the file.
+                parse_program("\n" * (line - 1) + statement, filename=filename)
             bias.ignored.append((line, statement))
             continue
         for item in items:

@@ -60,6 +60,12 @@ def _literal(x: Atom | Literal) -> Literal:
 
 def _name(token: Token) -> str:
     if token.type != "QUOTED":
+        if token[0].isupper():
+            raise BadToken(
+                f"{token!r} starts with an uppercase letter: quote it ('{token}') to make it "
+                "an atom; a variable starts with A-Z or _",
+                token,
+            )
         return str(token)
     try:
         return unquote(token)

@@ -26,9 +26,15 @@ taken), constants are numbers or "strings", `!p(x)` is negation, `<=` and
 `a+b`, `a-b`, `a*b`, `a/b` is read in both dialects as the compound terms
 '+'(a,b) etc., never evaluated here.
 
-Directives the grammar cannot read (operator syntax such as
-`:- dynamic p/1.`) are kept as `Directive((), text=...)` rather than refused:
-reading a file never fails on a directive.
+A directive `:- goal.` is read as a clause body; one that is not is a
+ParseError at its line, as SWI-Prolog reports it. The one exception is the
+declarations SWI-Prolog writes with prefix operators (`:- dynamic p/1, q/2.`,
+also `discontiguous`, `multifile`, `table`, `public`), which are kept as
+`Directive((), text=...)`.
+
+Terms nest at most MAX_DEPTH (100) levels, counting brackets and operators
+(`X+X+...+X` with 101 operands is too deep): deeper text is a ParseError
+saying so, not a RecursionError in whatever walks the terms later.
 """
 
 from __future__ import annotations
@@ -51,7 +57,7 @@ from .grammar import (
     build_tree_parser,
     name_variables,
 )
-from .terms import Atom, Clause, Const, Directive, Program, Term
+from .terms import Atom, Clause, Compound, Const, Directive, ListTerm, Literal, Program, Term
 
 if TYPE_CHECKING:
     from lark import Token
@@ -60,6 +66,15 @@ if TYPE_CHECKING:
 __all__ = ["parse_program", "parse_clause", "parse_atom", "parse_term", "read_facts"]
 
 _BLOCK = 1 << 18  # characters of fact lines decoded at once: bounds the transient memory
+
+MAX_DEPTH = 100
+"""How deep terms may nest; deeper ones would exhaust Python's stack where they are used."""
+
+# `:- dynamic p/1, 'q r'/2.` and its kin: SWI-Prolog's prefix-operator declarations.
+_PI = r"(?:[^\W\d_A-Z]\w*|'(?:[^'\\\n]|\\.)*')\s*/\s*[0-9]+"
+_DECLARATION = re.compile(
+    rf"(?:dynamic|discontiguous|multifile|table|public)\s+{_PI}(?:\s*,\s*{_PI})*\Z"
+)
 
 
 # ----------------------------------------------------------------- errors ----
@@ -336,6 +351,9 @@ class _Reader:
     def __init__(self, text: str, filename: str | None, dialect: str, first_line: int = 1) -> None:
         if dialect not in STARTS:
             raise ValueError(f"dialect must be 'prolog' or 'souffle', not {dialect!r}")
+        if text.startswith("\ufeff"):
+            # A byte-order mark reads as layout; offsets stay those of the text.
+            text = " " + text[1:]
         self.text = text
         self.source = _Source(text, filename, first_line)
         self.dialect: Dialect = DIALECTS[dialect]
@@ -350,6 +368,14 @@ class _Reader:
         rule = self.starts[start]
         try:
             obj = build_parser().parse(chunk, start=rule)
+            if len(chunk) > MAX_DEPTH and _depth(obj) > MAX_DEPTH:
+                raise RecursionError
+        except RecursionError:
+            raise self.source.error(
+                f"terms nest more than {MAX_DEPTH} levels deep here (brackets, or a chain of "
+                f"operators such as X+X+...); foilkit reads at most {MAX_DEPTH}",
+                begin + len(chunk) - len(chunk.lstrip()),
+            ) from None
         except UnexpectedInput as exc:
             opened = _unterminated_comment(chunk, len(chunk))
             if opened is not None:
@@ -373,13 +399,14 @@ class _Reader:
             return self.parse("item", begin, end)
         except ParseError:
             raw = self.text[begin:end].strip()
+            goal = raw[2:-1].strip()
             if (
                 self.dialect.name == "prolog"
                 and raw.startswith(":-")
                 and raw.endswith(".")
-                and raw[2:-1].strip()
+                and _DECLARATION.match(goal)
             ):
-                return Directive((), text=raw[2:-1].strip())
+                return Directive((), text=goal)
             raise
 
     def _line_items(self, pos: int) -> Iterator[tuple[int, object]]:
@@ -431,6 +458,30 @@ class _Reader:
                     # A clause may run past `end`; the next block starts where it stops.
                     yield from self._line_items(pos)
                     pos = self.stop
+
+
+def _depth(obj: object) -> int:
+    """How deep the terms of a parsed object nest (iteratively: it may be deep)."""
+    deepest, stack = 0, [(obj, 0)]
+    while stack:
+        x, d = stack.pop()
+        if isinstance(x, Compound):
+            stack.extend((a, d + 1) for a in x.args)
+        elif isinstance(x, ListTerm):
+            stack.extend((a, d + 1) for a in x.items)
+            if x.tail is not None:
+                stack.append((x.tail, d + 1))
+        elif isinstance(x, Atom):
+            stack.extend((a, d) for a in x.args)
+        elif isinstance(x, Literal):
+            stack.append((x.atom, d))
+        elif isinstance(x, Clause):
+            stack.append((x.head, d))
+            stack.extend((lit, d) for lit in x.body)
+        elif isinstance(x, Directive):
+            stack.extend((lit, d) for lit in x.body)
+        deepest = max(deepest, d)
+    return deepest
 
 
 def _constant_args(clause: Clause) -> tuple | None:

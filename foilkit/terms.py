@@ -16,8 +16,9 @@ import math
 import re
 from dataclasses import dataclass
 
-_BARE_ATOM = re.compile(r"[a-z][a-zA-Z0-9_]*\Z")
-_VAR_NAME = re.compile(r"[A-Z_][a-zA-Z0-9_]*\Z")
+# The grammar's ATOM and VAR (grammar.lark): any letters after a lowercase start.
+_BARE_ATOM = re.compile(r"[^\W\d_A-Z]\w*\Z")
+_VAR_NAME = re.compile(r"[A-Z_]\w*\Z")
 
 COMPARISONS = frozenset({"=", "\\=", "<", "=<", ">", ">="})
 
@@ -27,7 +28,7 @@ def quote_atom(name: str) -> str:
 
     `not` is quoted because, bare, it reads as negation at the start of a goal.
     """
-    if _BARE_ATOM.match(name) and name != "not":
+    if _BARE_ATOM.match(name) and not name[0].isupper() and name != "not":
         return name
     escaped = (
         name.replace("\\", "\\\\")

@@ -173,29 +173,17 @@ class _Engine:
         sizes = {k: len(self.relation(k)) for k in keys}
         return plan(rule, self.symbols, sizes, delta)
 
-    def _derive(self, plans: list[Plan]) -> dict[Key, list]:
-        out: dict[Key, list] = defaultdict(list)
+    def _derive(self, plans: list[Plan]) -> None:
+        """Run `plans`, staging what they derive into their head relations."""
         for p in plans:
             if p.delta is not None and not len(self.rels[p.rule.positive[p.delta].key].delta):
                 continue
+            head = self.rels[p.rule.head.key]
             try:
-                cols, n = p.run(self)
+                for cols, n in p.run(self):
+                    head.stage(cols, n)
             except EvalError as err:
                 raise rule_error(str(err), err.code, p.rule.clause, p.rule.where) from None
-            if n:
-                out[p.rule.head.key].append((cols, n))
-        return out
-
-    def _add(self, key: Key, derived: list) -> np.ndarray:
-        rel = self.rels[key]
-        if not derived:
-            return rel.add([np.empty(0, dtype=np.int64)] * key[1], 0)
-        if len(derived) == 1:
-            cols, n = derived[0]
-        else:
-            cols = [np.concatenate([d[0][c] for d in derived]) for c in range(key[1])]
-            n = sum(d[1] for d in derived)
-        return rel.add(cols, n)
 
     def _stratum(self, component: list[Key], rules: list[FlatRule]) -> None:
         members = set(component)
@@ -205,10 +193,10 @@ class _Engine:
         recursive = [r for r in rules if any(a.key in members for a in r.positive)]
         exits = [r for r in rules if not any(a.key in members for a in r.positive)]
         initial = {key: self.rels[key].delta for key in component}
-        derived = self._derive([self._plan(r) for r in exits])
+        self._derive([self._plan(r) for r in exits])
         for key in component:
-            new = self._add(key, derived.get(key, []))
             rel = self.rels[key]
+            new = rel.commit()
             rel.delta = np.concatenate([initial[key], new]) if len(initial[key]) else new
         if not recursive:
             return
@@ -219,6 +207,6 @@ class _Engine:
             if atom.key in members
         ]
         while any(len(self.rels[key].delta) for key in component):
-            derived = self._derive(plans)
+            self._derive(plans)
             for key in component:
-                self._add(key, derived.get(key, []))
+                self.rels[key].commit()

@@ -43,6 +43,9 @@ class Relation:
         self._rows: np.ndarray | None = None
         self._rows_chunks = 0
         self._indexes: dict[Pattern, KeyedIndex] = {}
+        self._delta_indexes: dict[Pattern, KeyedIndex] = {}
+        #: New rows of this round not yet committed: keys, or rows when not `encoded`.
+        self._staged: list[np.ndarray] = []
 
     @classmethod
     def stored(cls, rows: np.ndarray, symbols: SymbolTable) -> Relation:
@@ -71,8 +74,7 @@ class Relation:
         self.keyset = KeySet(self.codec.space)
 
     def chunk_rows(self, i: int) -> np.ndarray:
-        chunk = self.chunks[i]
-        return self.codec.decode(chunk) if self.encoded else chunk
+        return self.chunk_rows_of(self.chunks[i])
 
     def rows(self) -> np.ndarray:
         """Every row so far (decoded and concatenated once per growth)."""
@@ -87,14 +89,19 @@ class Relation:
 
     def add(self, cols: Sequence[np.ndarray], n: int | None = None) -> np.ndarray:
         """Insert `n` rows given column by column; return (and remember) the new ones."""
+        self.stage(cols, n)
+        return self.commit()
+
+    def stage(self, cols: Sequence[np.ndarray], n: int | None = None) -> None:
+        """Insert rows, keeping the new ones aside: `delta`, `rows` and the indexes
+        see them only after `commit`, so a round can stage many pieces."""
         if n is None:
             n = len(cols[0])
         codec = self.codec
         if self.arity == 0:
             keys = np.zeros(min(n, 1), dtype=np.int64)
         elif n == 0:
-            self.delta = np.empty((0, self.arity), dtype=np.int64)
-            return self.delta
+            return
         else:
             # Every id is below len(symbols): only a grown symbol table can overflow the radix.
             if len(self.symbols) > codec.radix:
@@ -105,14 +112,23 @@ class Relation:
             keys = codec.encode(cols)
         if codec.positional:
             new = self.keyset.add_new(keys)
-            self.delta = codec.decode(new)
             if len(new):
-                self.chunks.append(new)
+                self._staged.append(new)
         else:
             new, first = self.keyset.add_new(keys, return_index=True)
-            self.delta = np.stack([c[first] for c in cols], axis=1)
             if len(new):
-                self.chunks.append(self.delta)
+                self._staged.append(np.stack([c[first] for c in cols], axis=1))
+
+    def commit(self) -> np.ndarray:
+        """Make the staged rows the new delta (and part of the relation); return them."""
+        staged, self._staged = self._staged, []
+        self._delta_indexes.clear()
+        if not staged:
+            self.delta = np.empty((0, self.arity), dtype=np.int64)
+            return self.delta
+        new = staged[0] if len(staged) == 1 else np.concatenate(staged)
+        self.delta = self.codec.decode(new) if self.codec.positional else new
+        self.chunks.append(new)
         return self.delta
 
     def add_rows(self, rows: np.ndarray) -> np.ndarray:
@@ -120,13 +136,23 @@ class Relation:
 
     def _rekey(self, radix: int) -> None:
         rows = self.rows()
+        staged = [self.chunk_rows_of(s) for s in self._staged]
         self._set_codec(radix)
         self.chunks, self._rows = [], None
         self._indexes.clear()
+        self._staged = []
         if len(rows):
             keys = self.codec.encode([rows[:, c] for c in range(self.arity)])
             self.keyset.add_new(keys)
             self.chunks.append(keys if self.codec.decodable else rows)
+        for part in staged:
+            keys = self.codec.encode([part[:, c] for c in range(self.arity)])
+            self.keyset.add_new(keys)
+            self._staged.append(keys if self.codec.decodable else part)
+
+    def chunk_rows_of(self, chunk: np.ndarray) -> np.ndarray:
+        """The rows of a chunk of this relation (keys or rows)."""
+        return self.codec.decode(chunk) if self.encoded else chunk
 
     def index(self, pattern: Pattern) -> KeyedIndex:
         """An index of this relation for `pattern`, caught up with every chunk."""
@@ -143,8 +169,11 @@ class Relation:
         return index
 
     def delta_index(self, pattern: Pattern) -> KeyedIndex:
-        index = KeyedIndex(pattern, len(self.symbols) + _SLACK)
-        index.extend(self.delta)
+        """An index of the last delta for `pattern` (kept until the next commit)."""
+        index = self._delta_indexes.get(pattern)
+        if index is None:
+            index = self._delta_indexes[pattern] = KeyedIndex(pattern, len(self.symbols) + _SLACK)
+            index.extend(self.delta)
         return index
 
     def export(self, facts: FactBase, key: tuple[str, int]) -> None:

@@ -52,6 +52,10 @@ class Table:
     def take(self, rows: np.ndarray) -> Table:
         return Table([None if c is None else c[rows] for c in self.cols], len(rows))
 
+    def slice(self, start: int, stop: int) -> Table:
+        """Rows `start:stop` (views, no copy)."""
+        return Table([None if c is None else c[start:stop] for c in self.cols], stop - start)
+
     def keep(self, mask: np.ndarray) -> Table:
         if mask.all():
             return self
@@ -104,14 +108,19 @@ class _Run:
     """Keys in sorted order with the matching rows' output columns; small dense key
     ranges also get direct offsets (CSR) instead of binary search."""
 
-    __slots__ = ("keys", "cols", "offsets", "distinct", "where", "_lo", "_hi")
+    __slots__ = ("keys", "cols", "offsets", "distinct", "most", "where", "_lo", "_hi")
 
     def __init__(self, keys: np.ndarray, cols: Sequence[np.ndarray]) -> None:
         order = np.argsort(keys, kind="stable")
         self.keys = keys = keys[order]
         self.cols = [c[order] for c in cols]
+        change = keys[1:] != keys[:-1]
         #: Every key at most once (a functional lookup): matches need no expansion.
-        self.distinct = len(keys) < 2 or bool((keys[1:] != keys[:-1]).all())
+        self.distinct = len(keys) < 2 or bool(change.all())
+        #: The most rows one key matches.
+        self.most = min(len(keys), 1) if self.distinct else int(np.diff(
+            np.flatnonzero(np.concatenate(([True], change, [True])))
+        ).max())
         self.offsets = None
         #: With distinct keys and offsets: the position of each key, -1 if absent (the
         #: last entry, where probes past the end clip to, is -1 too).
@@ -245,6 +254,22 @@ class KeyedIndex:
             None if cs[0] is None else np.concatenate(cs) for cs in zip(*outs, strict=True)
         ]
 
+    @property
+    def most(self) -> int:
+        """An upper bound of the rows one probe key matches."""
+        return sum(run.most for run in self.runs)
+
+    def counts(self, keys: np.ndarray) -> np.ndarray:
+        """How many indexed rows each probe key matches."""
+        total = np.zeros(len(keys), dtype=np.int64)
+        for run in self.runs:
+            if run.where is not None:
+                total += run.where.take(keys, mode="clip") >= 0
+            else:
+                lo, hi = run.bounds(keys)
+                total += hi - lo
+        return total
+
     def contains(self, keys: np.ndarray) -> np.ndarray:
         """Mask of the keys that match at least one indexed row."""
         found = np.zeros(len(keys), dtype=bool)
@@ -255,6 +280,30 @@ class KeyedIndex:
             lo, hi = run.bounds(keys)
             found |= hi > lo
         return found
+
+
+#: Table rows whose matches `pieces` counts, at most: a sample stands for the rest.
+_SAMPLE = 1 << 14
+
+
+def pieces(table: Table, index: KeyedIndex, key_slots: Sequence[int], limit: int):
+    """Slices of `table` whose joins with `index` give about `limit` rows at most
+    each (one row may give more), or None when the whole join stays within it.
+
+    The matches of every k-th row (at most `_SAMPLE` rows) are counted and
+    stand for their neighbours: exact counts would cost as much as the join.
+    """
+    if table.n < 2 or table.n * index.most <= limit:
+        return None
+    step = -(-table.n // _SAMPLE)
+    sample = [table.cols[s][::step] for s in key_slots]
+    counts = index.counts(index.probe_keys(sample, len(sample[0]) if sample else table.n))
+    ends = np.cumsum(counts) * step
+    if not len(ends) or ends[-1] <= limit // 2:
+        return None
+    cuts = np.searchsorted(ends, np.arange(limit, int(ends[-1]), limit), side="right") * step
+    bounds = np.unique(np.concatenate(([0], np.minimum(cuts, table.n), [table.n])))
+    return (table.slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True))
 
 
 def join(

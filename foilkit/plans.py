@@ -9,22 +9,28 @@ delta atom goes first, so each round's work is proportional to its delta.
 A plan runs against a `Database` (relations by predicate, see datalog.py):
 
     p = plan(rule, symbols, sizes, delta=0)   # atom 0 reads the last delta
-    cols, n = p.run(db)                      # the head's columns, n derivations
+    for cols, n in p.run(db): ...            # the head's columns, n derivations
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 
 import numpy as np
 
 from . import arith
 from .facts import SymbolTable
-from .joins import KeyedIndex, Pattern, Table, antijoin, join
+from .joins import KeyedIndex, Pattern, Table, antijoin, join, pieces
 from .safety import FlatAtom, FlatRule, Test
 from .terms import Compound, Const, Term, Var, term_vars
 
 Key = tuple[str, int]
+
+#: Most rows a join step produces at once. A table that would join to more is cut
+#: into pieces that run through the rest of the plan one by one, so the memory of
+#: intermediate results is bounded whatever a rule's fan-out (the derivations of
+#: each piece are deduplicated into the head relation before the next is made).
+MAX_ROWS = 1 << 21
 
 
 # A Database is anything with `.symbols` (a SymbolTable) and `.relation(key) -> Relation`
@@ -96,10 +102,16 @@ class Join(Step):
         #: Per slot after this step: does a later step (or the head) read it?
         self.live: tuple[bool, ...] | None = None
 
-    def run(self, table: Table, db: Database) -> Table:
+    def index(self, db: Database) -> KeyedIndex:
         rel = db.relation(self.key)
-        index: KeyedIndex = rel.delta_index(self.pattern) if self.delta else rel.index(self.pattern)
-        return join(table, index, self.key_slots, self.live)
+        return rel.delta_index(self.pattern) if self.delta else rel.index(self.pattern)
+
+    def run(self, table: Table, db: Database) -> Table:
+        return join(table, self.index(db), self.key_slots, self.live)
+
+    def pieces(self, table: Table, db: Database, limit: int):
+        """`table` cut so that each piece joins to at most about `limit` rows, or None."""
+        return pieces(table, self.index(db), self.key_slots, limit)
 
 
 class Negation(Step):
@@ -159,15 +171,25 @@ class Plan:
         self.head = head
         self.delta = delta
 
-    def run(self, db: Database) -> tuple[list[np.ndarray], int]:
-        """The head columns of every derivation (duplicates included) and their count."""
-        table = Table.unit()
-        for step in self.steps:
+    def run(self, db: Database) -> Iterator[tuple[list[np.ndarray], int]]:
+        """The head columns of every derivation (duplicates included) and their count,
+        in pieces of at most about `MAX_ROWS` derivations after each join."""
+        yield from self._from(0, Table.unit(), db, False)
+
+    def _from(self, start: int, table: Table, db: Database, cut: bool):
+        """Run the steps from `start` on `table` (`cut`: already cut for that step)."""
+        for i in range(start, len(self.steps)):
+            step = self.steps[i]
+            if isinstance(step, Join) and not (cut and i == start):
+                parts = step.pieces(table, db, MAX_ROWS)
+                if parts is not None:
+                    for part in parts:
+                        yield from self._from(i, part, db, True)
+                    return
             table = step.run(table, db)
             if not table.n:
-                return [np.empty(0, dtype=np.int64) for _ in self.head], 0
-        cols = [_eval(code, table, db.symbols) for code in self.head]
-        return cols, table.n
+                return
+        yield [_eval(code, table, db.symbols) for code in self.head], table.n
 
 
 def _atom_step(atom: FlatAtom, slots: dict[Var, int], symbols: SymbolTable, delta: bool):

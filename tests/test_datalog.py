@@ -289,6 +289,39 @@ def test_random_programs_match_the_naive_fixpoint(case):
         assert rows_of(got, *key) == want.get(key, set()), key
 
 
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(programs(), st.integers(1, 4))
+def test_joins_cut_into_pieces_give_the_same_model(case, limit):
+    """With a tiny row limit every join is cut into pieces (plans.MAX_ROWS)."""
+    import foilkit.plans
+
+    strata, edb = case
+    want = naive_model(strata, edb)
+    fb = FactBase()
+    for (name, arity), rows in edb.items():
+        fb.add_tuples(name, sorted(rows), arity=arity)
+    saved = foilkit.plans.MAX_ROWS
+    foilkit.plans.MAX_ROWS = limit
+    try:
+        got = evaluate(Program(tuple(strata[0] + strata[1])), fb)
+    finally:
+        foilkit.plans.MAX_ROWS = saved
+    for key in [("p", 2), ("q", 1), ("r", 2), ("s", 1)]:
+        assert rows_of(got, *key) == want.get(key, set()), key
+
+
+def test_a_join_with_a_huge_fan_out_is_cut_and_still_complete(monkeypatch):
+    import foilkit.plans
+
+    monkeypatch.setattr(foilkit.plans, "MAX_ROWS", 50)
+    edges = [(i, i + 1) for i in range(30)]
+    fb = edges_fb(edges)
+    got = evaluate("tc(X,Y) :- edge(X,Y). tc(X,Z) :- tc(X,Y), tc(Y,Z).", fb)
+    assert rows_of(got, "tc", 2) == {(i, j) for i in range(31) for j in range(i + 1, 31)}
+    star = evaluate("p(X,Y,Z) :- e(X), e(Y), e(Z).", _fb({"e": [(i,) for i in range(12)]}))
+    assert star.count("p", 3) == 12**3
+
+
 # --- semantics -------------------------------------------------------------------------
 
 

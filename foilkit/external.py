@@ -143,3 +143,47 @@ class ExternalProbe:
     @property
     def order(self) -> np.ndarray:
         return self._inner.order
+
+
+def covers_in_prolog(clauses, target: Key, store, tuples: np.ndarray) -> np.ndarray:
+    """Which example tuples (ids) a theory proves, run by the Prolog engine itself.
+
+    For recursive theories over external relations: the clauses are loaded
+    under names of their own (so they never clash with the background) and
+    the target is called with every argument bound, within the engine's budget.
+    """
+    from .terms import Atom, Clause, Literal, quote_atom
+
+    facts = store.facts
+    engine = next(iter(facts.externals.values())).engine
+    heads = {c.head.key for c in clauses}
+    stored = {
+        x.atom.key for c in clauses for x in c.body
+        if x.atom.key not in facts.externals and not x.atom.is_comparison
+    } - heads
+    loaded = getattr(engine, "_theories", None)
+    if loaded is None:
+        loaded = engine._theories = {}
+    text = "".join(f"{c}\n" for c in clauses)
+    prefix = loaded.get(text)
+    if prefix is None:
+        prefix = loaded[text] = f"foilkit_theory_{len(loaded) + 1}_"
+
+        def rename(atom: Atom) -> Atom:
+            own = atom.key in heads or atom.key in stored
+            return Atom(prefix + atom.pred, atom.args) if own else atom
+
+        renamed = [
+            Clause(rename(c.head), tuple(Literal(rename(x.atom), x.negated) for x in c.body))
+            for c in clauses
+        ]
+        # The stored relations the theory reads go along, as facts under its own names.
+        renamed += [Clause(rename(atom)) for key in sorted(stored) for atom in facts.atoms(*key)]
+        lines = [f"{c}\n" for c in renamed]
+        lines += [f":- dynamic({quote_atom(prefix + n)}/{a}).\n" for n, a in sorted(stored)]
+        engine.load_text("".join(lines), name="theory")
+    values = store.symbols.values
+    answers = engine.call(
+        prefix + target[0], target[1], tuple(range(target[1])), [values(t) for t in tuples.tolist()]
+    )
+    return np.array([bool(a) for a in answers], dtype=bool)

@@ -27,7 +27,18 @@ from .errors import FoilkitError, TaskError
 from .facts import FactBase, unique_rows
 from .fastfacts import unquote
 from .fileio import atomic_write, read_text
-from .terms import COMPARISONS, Atom, Clause, Const, Literal, Program, Var, quote_atom
+from .terms import (
+    COMPARISONS,
+    Atom,
+    Clause,
+    Const,
+    Literal,
+    Program,
+    Var,
+    ground_value,
+    quote_atom,
+    value_term,
+)
 
 # Rows a recursive call may expand to when some of its arguments are unbound, and rows a
 # join may make while the fixpoint is evaluated top-down (past it, the theory is too costly).
@@ -61,7 +72,7 @@ def clause_from_lits(target: str, arity: int, hidden: bool, body: Sequence[Lit])
     literals = []
     for lit in body:
         if lit.is_comparison:
-            right = Const(lit.const) if lit.const is not None else term(lit.args[1])
+            right = value_term(lit.const) if lit.const is not None else term(lit.args[1])
             atom = Atom(lit.pred, (term(lit.args[0]), right))
         else:
             atom = Atom(lit.pred, tuple(term(i) for i in lit.args[skip:]))
@@ -80,8 +91,8 @@ def _compile(clause: Clause, hidden: bool) -> list[Lit]:
                 lits.append(Lit("=", (index[arg], j)))
             else:
                 index[arg] = j
-        elif isinstance(arg, Const):
-            lits.append(Lit("=", (j,), const=arg.value))
+        elif ground_value(arg) is not None:
+            lits.append(Lit("=", (j,), const=ground_value(arg)))
         elif not isinstance(arg, Var):
             raise FoilkitError(f"clause {clause}: head argument {arg} is not a variable/constant")
     width = len(clause.head.args) + skip
@@ -92,14 +103,20 @@ def _compile(clause: Clause, hidden: bool) -> list[Lit]:
             if lit is not None:
                 lits.append(lit)
             continue
+        # A constant argument, `succ(0,D)`, is read as `V = 0, succ(V,D)` with V fresh.
+        constants = {}
+        for pos, arg in enumerate(atom.args):
+            value = ground_value(arg)
+            if value is not None:
+                lits.append(Lit("=", (width,), const=value))
+                constants[pos] = width
+                width += 1
         local = dict(index)
         args, nxt = ([0] if hidden else []), width
-        for arg in atom.args:
-            if isinstance(arg, Const):
-                raise FoilkitError(
-                    f"clause {clause}: constant {arg} inside {atom} is not supported; "
-                    f"write a variable and `X = {arg}`"
-                )
+        for pos, arg in enumerate(atom.args):
+            if pos in constants:
+                args.append(constants[pos])
+                continue
             if not isinstance(arg, Var):
                 raise FoilkitError(f"clause {clause}: {arg} in {atom} is not a variable")
             if arg.name == "_" or arg not in local:
@@ -130,11 +147,15 @@ def _compile_comparison(clause, literal, index, width):
     if left not in index:
         if op != "=" or literal.negated:
             raise FoilkitError(f"clause {clause}: {left} is unbound in {literal}")
+        if ground_value(right) is not None:
+            # `V = c` with V fresh binds V.
+            index[left] = width
+            return Lit("=", (width,), const=ground_value(right)), width + 1
         left, right = right, left
         if isinstance(left, Var) and left not in index:
             raise FoilkitError(f"clause {clause}: both sides of {literal.atom} are unbound")
-    if isinstance(right, Const):
-        return Lit(op, (index[left],), literal.negated, const=right.value), width
+    if ground_value(right) is not None:
+        return Lit(op, (index[left],), literal.negated, const=ground_value(right)), width
     if right not in index:
         if op != "=" or literal.negated:
             raise FoilkitError(f"clause {clause}: {right} is unbound in {literal}")
@@ -163,14 +184,24 @@ class Theory:
         arity: int,
         interpretations: bool = False,
     ) -> None:
-        self.clauses = tuple(clauses)
+        from .unfold import unfold
+
+        clauses = tuple(clauses)
+        self.clauses = tuple(c for c in clauses if c.head.key == (target, arity))
+        #: Clauses of other predicates (invented ones), unfolded into the target's.
+        self.helpers = tuple(c for c in clauses if c.head.key != (target, arity))
         self.target = target
         self.arity = arity
         self.interpretations = bool(interpretations)
-        for clause in self.clauses:
-            if clause.head.key != (target, arity):
-                raise FoilkitError(f"clause {clause} is not a clause for {target}/{arity}")
-        self._plans = [_compile(c, self.interpretations) for c in self.clauses]
+        called = {x.atom.key for c in clauses for x in c.body}
+        for clause in self.helpers:
+            if clause.head.key not in called:
+                raise FoilkitError(
+                    f"clause {clause} is not a clause for {target}/{arity}, and no clause "
+                    f"calls {clause.head.pred}/{clause.head.arity}"
+                )
+        flat = unfold(clauses, (target, arity)) if self.helpers else self.clauses
+        self._plans = [_compile(c, self.interpretations) for c in flat]
         stored = (target, arity + (1 if self.interpretations else 0))
         self.recursive = any(
             lit.key == stored and not lit.is_comparison for plan in self._plans for lit in plan
@@ -179,7 +210,7 @@ class Theory:
             raise FoilkitError(f"theory of {target}/{arity} negates its own target")
 
     def __str__(self) -> str:
-        return "\n".join(map(str, self.clauses))
+        return "\n".join(map(str, self.clauses + self.helpers))
 
     def __repr__(self) -> str:
         n = len(self.clauses)
@@ -223,6 +254,14 @@ class Theory:
             for plan in self._plans:
                 out |= body_covers(store, tuples, plan)
             return out
+        external = store.facts.externals
+        if not self.interpretations and any(lit.key in external for p in self._plans for lit in p):
+            # Recursion through Prolog predicates binds outputs no table holds: Prolog runs it.
+            from .external import covers_in_prolog
+
+            return covers_in_prolog(
+                self.clauses + self.helpers, (self.target, self.arity), store, tuples
+            )
         return proves(self._plans, (self.target, self._stored_arity), store, tuples)
 
     def predict(self, frame, background: FactBase):
@@ -280,7 +319,7 @@ class Theory:
             f"% target: {quote_atom(self.target)}/{self.arity}\n"
             f"% interpretations: {str(self.interpretations).lower()}\n"
         )
-        return head + "".join(f"{c}\n" for c in self.clauses)
+        return head + "".join(f"{c}\n" for c in self.clauses + self.helpers)
 
     def save(self, path: str | os.PathLike) -> None:
         """Write `to_text()` to `path` atomically (foilkit.fileio.atomic_write)."""
@@ -369,6 +408,9 @@ def _bottom_up(clauses, key, store: Store, base: np.ndarray | None) -> np.ndarra
     """The target's rows in the Datalog engine's model, None when it refuses the clauses."""
     from .datalog import evaluate
 
+    external = store.facts.externals
+    if any(lit.atom.key in external for clause in clauses for lit in clause.body):
+        return None  # the Datalog engine cannot call Prolog: top-down joins can
     facts = store.facts.copy()
     if base is not None and len(base):
         facts.add_rows(key, base)

@@ -87,3 +87,49 @@ def test_a_predicate_over_budget_counts_as_false_with_a_warning(task):
     theory = Theory.from_text("f(A,B) :- spin(A), head(A,B).")
     with pytest.warns(PrologWarning, match="spin/1 ran past its time budget"):
         assert theory.covers([(v("[1]"), 1)], fb).tolist() == [False]
+
+
+LENGTH_BK = """\
+tail([_|T],T).
+empty([]).
+zero(0).
+succ(0,1).
+succ(1,2).
+succ(2,3).
+succ(3,4).
+"""
+LENGTH_EXS = """\
+pos(f([1],1)).
+pos(f([2,2],2)).
+pos(f([3,3,1],3)).
+pos(f([],0)).
+neg(f([3,3,1],2)).
+neg(f([4],0)).
+neg(f([4],2)).
+"""
+
+
+def test_foilkit_test_scores_a_recursive_theory_popper_prints(tmp_path, capsys):
+    from foilkit.cli import main
+
+    require_prolog()
+    (tmp_path / "bk.pl").write_text(LENGTH_BK)
+    (tmp_path / "exs.pl").write_text(LENGTH_EXS)
+    (tmp_path / "bias.pl").write_text(
+        "head_pred(f,2).\nbody_pred(tail,2).\nbody_pred(succ,2).\nbody_pred(zero,1).\n"
+        "body_pred(empty,1).\ndirection(tail,(in,out)).\n"
+    )
+    theory = tmp_path / "popper.pl"
+    # Popper's layout: V0.., no space after ':-'; succ/2 is the background's facts,
+    # not Prolog's built-in.
+    theory.write_text(
+        "f(V0,V1):- zero(V1),empty(V0).\nf(V0,V1):- tail(V0,V3),f(V3,V2),succ(V2,V1).\n"
+    )
+    assert main(["test", str(theory), str(tmp_path)]) == 0
+    assert "accuracy 1.000" in capsys.readouterr().out
+    # An invented predicate, a constant inside a literal and a fresh `V = c`.
+    theory.write_text(
+        "f(A,B) :- inv(A), B = 0.\nf(A,B) :- tail(A,C), inv(C), succ(0,B).\ninv(X) :- empty(X).\n"
+    )
+    assert main(["test", str(theory), str(tmp_path)]) == 0
+    assert "tp 2, fp 0, tn 3, fn 2" in capsys.readouterr().out

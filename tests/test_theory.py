@@ -128,3 +128,30 @@ def test_score_refuses_another_target():
     task = Task(chain(2), "path", 2, pos=[("n0", "n1")])
     with pytest.raises(FoilkitError, match="cannot score"):
         Theory.from_text("q(A) :- edge(A,B).").score(task)
+
+
+def test_theories_other_systems_print_constants_fresh_equalities_invented_predicates():
+    from foilkit import FoilkitError
+    from foilkit.parser import parse_term
+    from foilkit.terms import ground_value
+
+    bk = FactBase()
+    bk.add_tuples("succ", [(0, 1), (1, 2), (2, 3)])
+    bk.add_tuples("p", [("a",), ("b",)])
+    theory = Theory.from_text(
+        "f(A,B) :- succ(0,B), p(A).\n"
+        "f(A,B) :- C = 2, succ(C,B), A = b.\n"
+        "f(A,B) :- B = [1,2], inv(A).\n"
+        "inv(X) :- p(X), X \\= a.\n"
+    )
+    lists = ground_value(parse_term("[1,2]"))
+    examples = [("a", 1), ("b", 3), ("a", 3), ("b", lists), ("a", lists), ("a", 2)]
+    assert theory.covers(examples, bk).tolist() == [True, True, False, True, False, False]
+    assert str(theory).splitlines()[-1] == "inv(X) :- p(X), X \\= a."
+    assert Theory.from_text(theory.to_text()).covers(examples, bk).tolist() == [
+        True, True, False, True, False, False,
+    ]
+    with pytest.raises(FoilkitError, match="invented predicate inv/1 is recursive"):
+        Theory.from_text("f(A) :- inv(A).\ninv(X) :- inv(X).\n")
+    with pytest.raises(FoilkitError, match="invented predicate inv/1 is negated"):
+        Theory.from_text("f(A) :- p(A), \\+ inv(A).\ninv(X) :- p(X).\n")

@@ -10,13 +10,15 @@ from __future__ import annotations
 import importlib
 
 from .errors import DatalogError, FileError, FoilkitError, ParseError, TaskError
-from .facts import FactBase, SymbolTable
 from .terms import Atom, Clause, Compound, Const, Directive, ListTerm, Literal, Program, Var
 
 __version__ = "0.1.0"
 
-# Heavier parts load on first use so that `import foilkit` stays cheap.
+# Heavier parts load on first use so that `import foilkit` stays cheap (numpy too:
+# `foilkit learn --help` and the CLI's dispatch never load it).
 _LAZY = {
+    "FactBase": "facts",
+    "SymbolTable": "facts",
     "parse_program": "parser",
     "parse_clause": "parser",
     "parse_atom": "parser",
@@ -37,14 +39,12 @@ __all__ = [
     "Const",
     "DatalogError",
     "Directive",
-    "FactBase",
     "FileError",
     "FoilkitError",
     "ListTerm",
     "Literal",
     "ParseError",
     "Program",
-    "SymbolTable",
     "TaskError",
     "Var",
     *_LAZY,

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import FoilkitError
-from .facts import FactBase
+from .facts import FactBase, unique_values
 
 Key = tuple[str, int]
 COMPARE_OPS = ("=", "\\=", "<", "=<", ">", ">=")
@@ -194,7 +194,7 @@ def _encode_relation(cols: list[np.ndarray], radix: int, steps: list) -> np.ndar
     span = radix
     for col in cols[1:]:
         if span * radix >= _LIMIT:
-            uniq = np.unique(keys)
+            uniq = unique_values(keys)
             keys = np.searchsorted(uniq, keys).astype(np.int64)
             steps.append(uniq)
             span = len(uniq)

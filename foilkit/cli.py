@@ -3,16 +3,33 @@
 Each entry point names a `register(subparsers)` function that adds one
 subparser and sets `func=run`, where `run(args) -> int`. This keeps the CLI
 open to `spatial` and `modal` without foilkit importing them.
+
+foilkit's own commands are found without reading the installed entry points
+(importlib.metadata costs about 60 ms, a sixth of a small `foilkit learn`);
+`--help` and every other command still list and load them all.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
-from importlib.metadata import entry_points
 
 from .errors import FoilkitError
+
+#: The `foilkit.commands` entry points foilkit itself declares (pyproject.toml).
+OWN_COMMANDS = {
+    "datalog": "foilkit.commands.datalog:register",
+    "examples": "foilkit.commands.examples:register",
+    "learn": "foilkit.commands.learn:register",
+    "test": "foilkit.commands.test:register",
+}
+
+
+def _load(target: str):
+    module, _, name = target.partition(":")
+    return getattr(importlib.import_module(module), name)
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -25,6 +42,11 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         prog="foilkit", description="Learn readable Horn-clause rules from relational data."
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    if command in OWN_COMMANDS:
+        _load(OWN_COMMANDS[command])(sub)
+        return parser
+    from importlib.metadata import entry_points
+
     commands = {ep.name: ep for ep in entry_points(group="foilkit.commands")}
     names = [command] if command in commands else sorted(commands)
     for name in names:
@@ -41,6 +63,10 @@ def _subparser(parser: argparse.ArgumentParser, name: str | None):
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] in OWN_COMMANDS:
+        # None of foilkit's commands uses BLAS; OpenBLAS's thread pool costs about
+        # 20 ms CPU at numpy's import (2 cores), so it starts with one thread.
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     parser = build_parser(argv[0] if argv else None)
     args, extra = parser.parse_known_args(argv)
     if extra:

@@ -269,6 +269,18 @@ def _unique_inverse(flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.unique(flat, return_inverse=True)
 
 
+def unique_values(values: np.ndarray) -> np.ndarray:
+    """Sorted distinct values of a 1-D array: `np.unique` without its first call's
+    import of numpy.ma (25 ms of a small `foilkit learn`, numpy 2.4)."""
+    values = np.sort(np.ravel(values))
+    if len(values) > 1:
+        keep = np.empty(len(values), dtype=bool)
+        keep[0] = True
+        np.not_equal(values[1:], values[:-1], out=keep[1:])
+        values = values[keep]
+    return values
+
+
 def unique_rows(rows: np.ndarray | list[np.ndarray]) -> np.ndarray:
     """Sorted unique rows of a 2-D int64 array of ids (or of a list of such parts).
 
@@ -695,7 +707,7 @@ class FactBase:
 
     def domain(self, name: str, arity: int, position: int) -> np.ndarray:
         """Sorted ids of the constants that occur at `position` of `name/arity`."""
-        return np.unique(self.relation(name, arity)[:, position])
+        return unique_values(self.relation(name, arity)[:, position])
 
     def types(self) -> dict[Key, tuple[str, ...]]:
         """Inferred argument kinds per predicate: 'number' or 'atom' per column."""

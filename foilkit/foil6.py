@@ -41,10 +41,8 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from .errors import TaskError
-from .facts import FactBase, SymbolTable
+from .facts import FactBase, SymbolTable, unique_values
 from .task import Key, Task, Value, count, format_example, listing
 
 _HEADER = re.compile(r"(\*?)([^\s(),;:*#][^\s(),;:]*)\s*\(([^()]*)\)\s*(\S*)\s*\Z")
@@ -423,7 +421,7 @@ def format_foil6(task: Task) -> str:
         rows = task.background.relation(*key) if key != task.key else problem.examples[:0]
         for i, tname in enumerate(types):
             column = values.setdefault(tname, {})
-            column.update(dict.fromkeys(symbols.values(np.unique(rows[:, i]).tolist())))
+            column.update(dict.fromkeys(symbols.values(unique_values(rows[:, i]).tolist())))
     examples = [*task.pos, *(task.neg or ()), *(task.test_pos or ()), *(task.test_neg or ())]
     for i, tname in enumerate(problem.head_types):
         values[tname].update(dict.fromkeys(e[i] for e in examples))

@@ -14,7 +14,7 @@ import numpy as np
 
 from .bindings import Store
 from .errors import TaskError
-from .facts import FactBase
+from .facts import FactBase, unique_values
 
 Key = tuple[str, int]
 EXAMPLE = "$example"
@@ -111,13 +111,13 @@ def infer_types(
     for node, n in index.items():
         if node[0] in declared:
             continue
-        col = np.unique(columns[node[0]][node[1]])
+        col = unique_values(columns[node[0]][node[1]])
         ids.append(col)
         owners.append(np.full(len(col), n))
     if ids:
         all_ids, all_owners = np.concatenate(ids), np.concatenate(owners)
         declared_ids = [
-            (np.unique(columns[k][i]), index[(k, i)]) for k, i in nodes if k in declared
+            (unique_values(columns[k][i]), index[(k, i)]) for k, i in nodes if k in declared
         ]
         for col, n in declared_ids:
             all_ids = np.append(all_ids, col)
@@ -256,7 +256,7 @@ def _domains(columns, types, task, store: Store) -> dict[str, np.ndarray]:
     for tname, values in (getattr(task, "domains", None) or {}).items():
         if tname in parts:
             parts[tname].append(store.symbols.intern_many(values))
-    return {t: np.unique(np.concatenate(cols)) for t, cols in parts.items()}
+    return {t: unique_values(np.concatenate(cols)) for t, cols in parts.items()}
 
 
 def closed_world_negatives(

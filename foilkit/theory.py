@@ -24,7 +24,7 @@ import numpy as np
 
 from .bindings import Lit, Store, Table, body_covers, existence_only, extend
 from .errors import FoilkitError, TaskError
-from .facts import FactBase, unique_rows
+from .facts import FactBase, unique_rows, unique_values
 from .fastfacts import unquote
 from .fileio import atomic_write, read_text
 from .terms import (
@@ -659,7 +659,7 @@ def _active_domain(store: Store, tuples: np.ndarray) -> np.ndarray:
     parts = [tuples.ravel()]
     for key in store.facts.predicates():
         parts.append(store.facts.relation(*key).ravel())
-    return np.unique(np.concatenate(parts))
+    return unique_values(np.concatenate(parts))
 
 
 def _call_tuples(

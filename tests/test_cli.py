@@ -35,3 +35,33 @@ def test_closed_pipe_is_quiet(tmp_path):
         text=True,
     )
     assert proc.stderr == ""
+
+
+def test_own_commands_are_the_entry_points_foilkit_declares():
+    import tomllib
+    from pathlib import Path
+
+    from foilkit.cli import OWN_COMMANDS
+
+    pyproject = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())
+    declared = pyproject["project"]["entry-points"]["foilkit.commands"]
+    assert OWN_COMMANDS == {k: v for k, v in declared.items() if v.startswith("foilkit.")}
+
+
+def test_learn_starts_without_reading_entry_points():
+    code = (
+        "import sys\nfrom foilkit.cli import build_parser\nbuild_parser('learn')\n"
+        "print('importlib.metadata' in sys.modules, 'numpy' in sys.modules)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.split()[0] == "False"
+
+
+def test_import_foilkit_loads_numpy_only_when_asked():
+    code = (
+        "import sys, foilkit\nprint('numpy' in sys.modules)\n"
+        "fb = foilkit.FactBase()\nfb.add_tuples('p', [('a',)])\n"
+        "print('numpy' in sys.modules, len(fb), foilkit.SymbolTable.__name__)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.split() == ["False", "True", "1", "SymbolTable"]

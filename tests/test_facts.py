@@ -266,3 +266,14 @@ def test_ground_lists_and_compounds_are_values():
     ids = [table.intern(ground_value(parse_term(t))) for t in texts]
     ranks = table.ranks()[ids].tolist()
     assert sorted(range(6), key=ranks.__getitem__) == [3, 1, 2, 4, 0, 5]
+
+
+def test_unique_values_is_np_unique():
+    import numpy as np
+
+    from foilkit.facts import unique_values
+
+    rng = np.random.default_rng(0)
+    for values in (rng.integers(0, 5, size=40), np.array([], dtype=np.int64), np.array([3]),
+                   rng.random(10)):
+        assert unique_values(values).tolist() == np.unique(values).tolist()

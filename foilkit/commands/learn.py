@@ -16,10 +16,12 @@ import json
 import sys
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import TaskError
-from ..task import Task, read_tasks
-from .test import test_score
+
+if TYPE_CHECKING:
+    from ..task import Task
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -110,8 +112,11 @@ def check_save(save: str, inputs: list[Path], force: bool) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    # Imported here, so that `foilkit learn --help` never loads numpy.
     from ..fileio import atomic_write
     from ..foil import FOIL
+    from ..task import read_tasks
+    from .test import test_score
 
     with task_source(args) as path:
         if args.save:

@@ -1,17 +1,29 @@
-"""Datalog benchmark: foilkit side by side with DuckDB recursive SQL and clingo.
+"""Datalog benchmark: foilkit's API and CLI side by side with DuckDB and Soufflé.
 
-    python -m bench.datalog                 # everything, writes bench/results/datalog.md
-    python -m bench.datalog --only chain1k  # some workloads, printed only
+    python -m bench.datalog                           # everything, writes bench/results/datalog.md
+    python -m bench.datalog --only chain1k join3      # some workloads, printed only
+    python -m bench.datalog --souffle PATH/souffle    # Soufflé not on PATH
 
-Every measurement is one fresh subprocess per engine and workload (import +
-load + evaluate + count the rows), timed from the outside, with the child's
-peak resident memory from `wait4`. All engines read the same generated files
-(bench/_data/, seeded): Prolog facts for foilkit and clingo, CSV for DuckDB.
-Workloads are those of /work/shared/data/datalog.md; the random graphs come
-from our own seeded generator, so their row counts differ from the
-reference table's, but every engine here runs on the same files and must
-agree on the counts.
+The workloads and their seeded generators are in bench/datalog_workloads.py.
+Every measurement is one fresh process per engine and workload, one run
+(the machine is shared: CPU seconds, not wall, are the figure to read), with
+the process's CPU seconds (user + system) and peak resident memory from
+`wait4`. Engines and what each process does:
 
+- foilkit API: numpy reads the CSV, `SymbolTable.intern_array` interns it (the
+  load1m workload instead reads the Prolog text with `read_facts`), the rules
+  are parsed from text, `evaluate`, `FactBase.count`. It also reports the CPU
+  seconds of `evaluate` alone (in-process), so imports do not hide the engine.
+- foilkit CLI: `python -m foilkit.cli datalog PROGRAM.pl --query 'out(...)'`
+  on one Prolog file of facts and rules, its answers written to a file.
+- DuckDB (`SET threads=1`): `read_csv` into tables, then a recursive CTE, or
+  for the non-linear closure and points-to (which one CTE cannot say) a
+  semi-naive loop of SQL statements; in-process seconds of the query part.
+- Soufflé interpreted (`souffle -j1`) and compiled (`souffle -o`, then the
+  binary with `-j1`; the C++ compile is timed apart and not counted), on
+  tab-separated facts; only when a `souffle` binary is on PATH or given.
+
+Answer counts must agree across engines (the report says where they do not).
 Also measured: FactBase memory for 1,000,000 binary facts, and the two
 conformance files kept out of the per-commit tests (LUBM, hmmer).
 """
@@ -19,8 +31,7 @@ conformance files kept out of the per-commit tests (LUBM, hmmer).
 from __future__ import annotations
 
 # A child process imports only what it measures (plus this module): the harness's
-# own modules (argparse, subprocess, platform, datetime, random) load in the
-# parent, so they add to neither engine's time.
+# own modules (argparse, subprocess, platform, datetime) load in the parent.
 import json
 import os
 import sys
@@ -28,166 +39,115 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-DATA = ROOT / "bench" / "_data"
+DATA = ROOT / "bench" / "_data" / "datalog"
 RESULTS = ROOT / "bench" / "results" / "datalog.md"
-TIMEOUT = 120.0
-#: Runs per engine and workload (the median is reported); chain10k runs once.
-REPEATS = 3
-
-CLOSURE = "path(X,Y) :- edge(X,Y).\npath(X,Y) :- edge(X,Z), path(Z,Y).\n"
-GRANDPARENT = "gp(X,Z) :- parent(X,Y), parent(Y,Z).\n"
-GREAT = "ggp(X,W) :- parent(X,Y), parent(Y,Z), parent(Z,W).\n"
-SAME_GENERATION = (
-    "sg(X,Y) :- parent(P,X), parent(P,Y), X \\= Y.\n"
-    "sg(X,Y) :- parent(A,X), sg(A,B), parent(B,Y).\n"
-)
-
-SQL_CLOSURE = """
-WITH RECURSIVE path(x, y) AS (
-    SELECT a, b FROM edge
-    UNION
-    SELECT e.a, p.y FROM edge e JOIN path p ON e.b = p.x
-) SELECT count(*) FROM path"""
-SQL = {
-    "closure": SQL_CLOSURE,
-    "gp": """SELECT count(*) FROM (SELECT DISTINCT p.a, q.b FROM parent p
-        JOIN parent q ON p.b = q.a)""",
-    "ggp": """SELECT count(*) FROM (SELECT DISTINCT p.a, r.b FROM parent p
-        JOIN parent q ON p.b = q.a JOIN parent r ON q.b = r.a)""",
-    "sg": """
-WITH RECURSIVE sg(x, y) AS (
-    SELECT p.b, q.b FROM parent p JOIN parent q ON p.a = q.a WHERE p.b <> q.b
-    UNION
-    SELECT p.b, q.b FROM parent p JOIN sg s ON p.a = s.x JOIN parent q ON q.a = s.y
-) SELECT count(*) FROM sg""",
-}
-
-# name: (relation, rules kind, rules text, derived predicate)
-WORKLOADS = {
-    "chain1k": ("edge", "closure", CLOSURE, "path"),
-    "rand10k": ("edge", "closure", CLOSURE, "path"),
-    "chain10k": ("edge", "closure", CLOSURE, "path"),
-    "gp50k": ("parent", "gp", GRANDPARENT, "gp"),
-    "ggp50k": ("parent", "ggp", GREAT, "ggp"),
-    "sg2k": ("parent", "sg", SAME_GENERATION, "sg"),
-}
+TIMEOUT = 150.0
 
 
-def _pairs(name: str) -> list[tuple[int, int]]:
-    import random
+def _workloads():
+    from bench.datalog_workloads import WORKLOADS
 
-    rng = random.Random(2026)
-    if name == "chain1k":
-        return [(i, i + 1) for i in range(999)]
-    if name == "chain10k":
-        return [(i, i + 1) for i in range(9999)]
-    if name == "rand10k":
-        return [(rng.randrange(10_000), rng.randrange(10_000)) for _ in range(11_000)]
-    n = 50_001 if name in ("gp50k", "ggp50k") else 2_000
-    # A random recursive tree: node c's parent is drawn among the nodes before it.
-    return [(rng.randrange(c), c) for c in range(1, n)]
+    return WORKLOADS
 
 
-def data_files(name: str) -> tuple[Path, Path]:
-    """(Prolog facts file, CSV file) of a workload, generated once."""
-    DATA.mkdir(parents=True, exist_ok=True)
-    relation = WORKLOADS[name][0]
-    pl, csv = DATA / f"{name}.pl", DATA / f"{name}.csv"
-    if not pl.exists() or not csv.exists():
-        pairs = _pairs(name)
-        pl.write_text("".join(f"{relation}({a},{b}).\n" for a, b in pairs))
-        csv.write_text("a,b\n" + "".join(f"{a},{b}\n" for a, b in pairs))
-    return pl, csv
+def data_dir(name: str) -> Path:
+    """The workload's files, generated once: REL.csv, REL.facts (tab-separated)
+    and REL.pl per input relation, program.pl (facts and rules, for the CLI) and
+    program.dl (Soufflé)."""
+    folder = DATA / name
+    if (folder / "program.pl").exists():
+        return folder
+    import numpy as np
+
+    w = _workloads()[name]
+    folder.mkdir(parents=True, exist_ok=True)
+    facts = w.facts()
+    with open(folder / "program.pl.tmp", "w") as pl:
+        for rel, rows in facts.items():
+            header = ",".join(f"c{i}" for i in range(rows.shape[1]))
+            np.savetxt(
+                folder / f"{rel}.csv", rows, fmt="%d", delimiter=",", header=header, comments=""
+            )
+            np.savetxt(folder / f"{rel}.facts", rows, fmt="%d", delimiter="\t")
+            args = ",".join(["%d"] * rows.shape[1])
+            np.savetxt(pl, rows, fmt=f"{rel}({args}).")
+            np.savetxt(folder / f"{rel}.pl", rows, fmt=f"{rel}({args}).")
+        pl.write(w.rules)
+    (folder / "program.dl").write_text(w.souffle())
+    os.replace(folder / "program.pl.tmp", folder / "program.pl")
+    return folder
 
 
 # -- children: one engine, one workload, a fresh process ---------------------------------
 
 
 def _csv_facts(name: str):
-    """The workload's CSV as a FactBase: numpy parses the numbers, foilkit interns them."""
+    """The workload's CSV files as a FactBase: numpy parses, foilkit interns."""
     import numpy as np
 
     from foilkit import FactBase
 
-    relation = WORKLOADS[name][0]
-    _, csv = data_files(name)
-    text = csv.read_text()
-    body = text[text.index("\n") + 1 :].replace(",", " ")
-    numbers = np.fromstring(body, dtype=np.int64, sep=" ").reshape(-1, 2)
+    folder = data_dir(name)
     facts = FactBase()
-    facts.add_rows((relation, 2), facts.symbols.intern_array(numbers))
+    for rel, arity in _workloads()[name].inputs.items():
+        text = (folder / f"{rel}.csv").read_text()
+        body = text[text.index("\n") + 1 :].replace(",", " ")
+        numbers = np.fromstring(body, dtype=np.int64, sep=" ").reshape(-1, arity)
+        facts.add_rows((rel, arity), facts.symbols.intern_array(numbers))
     return facts
 
 
-def _rules_as_objects(name: str):
-    """The workload's rules built from foilkit's term objects (no parsing)."""
-    from foilkit.terms import Atom, Clause, Literal, Program, Var
-
-    def atom(pred: str, args: str) -> Atom:
-        return Atom(pred, tuple(Var(v) for v in args))
-
-    def rule(head: tuple[str, str], *body: tuple[str, str]) -> Clause:
-        return Clause(atom(*head), tuple(Literal(atom(*b)) for b in body))
-
-    kind = WORKLOADS[name][1]
-    if kind == "closure":
-        rules = [
-            rule(("path", "XY"), ("edge", "XY")),
-            rule(("path", "XY"), ("edge", "XZ"), ("path", "ZY")),
-        ]
-    elif kind == "gp":
-        rules = [rule(("gp", "XZ"), ("parent", "XY"), ("parent", "YZ"))]
-    elif kind == "ggp":
-        rules = [rule(("ggp", "XW"), ("parent", "XY"), ("parent", "YZ"), ("parent", "ZW"))]
-    else:
-        siblings = rule(("sg", "XY"), ("parent", "PX"), ("parent", "PY"))
-        differ = Literal(Atom("\\=", (Var("X"), Var("Y"))))
-        rules = [
-            Clause(siblings.head, (*siblings.body, differ)),
-            rule(("sg", "XY"), ("parent", "AX"), ("sg", "AB"), ("parent", "BY")),
-        ]
-    return Program(tuple(rules))
-
-
-def child_foilkit(name: str, mode: str = "text") -> int:
-    """text: CSV facts and rules parsed from text; objects: rules as term objects;
-    prolog: facts read from the Prolog file with `read_facts`."""
+def child_foilkit(name: str) -> dict:
     import foilkit
 
-    _, _, rules, derived = WORKLOADS[name]
-    if mode == "prolog":
-        facts = foilkit.read_facts(data_files(name)[0])
+    w = _workloads()[name]
+    clock = time.process_time
+    t0 = clock()
+    if name == "load1m":
+        facts = foilkit.read_facts(data_dir(name) / "edge.pl")
     else:
         facts = _csv_facts(name)
-    program = _rules_as_objects(name) if mode == "objects" else foilkit.parse_program(rules)
-    return foilkit.evaluate(program, facts).count(derived, 2)
+    t1 = clock()
+    program = foilkit.parse_program(w.rules)
+    result = foilkit.evaluate(program, facts)
+    count = result.count(w.output, w.arity)
+    return {"count": count, "load": t1 - t0, "eval": clock() - t1}
 
 
-def child_duckdb(name: str) -> int:
+def child_duckdb(name: str) -> dict:
     import duckdb
 
-    relation, kind, _, _ = WORKLOADS[name]
-    _, csv = data_files(name)
+    from bench.datalog_workloads import SQL_LOOPS
+
+    w = _workloads()[name]
+    folder = data_dir(name)
+    clock = time.process_time
+    t0 = clock()
     con = duckdb.connect()
-    con.execute(
-        f"CREATE TABLE {relation} AS SELECT * FROM read_csv('{csv}', header=true, "
-        "columns={'a': 'INTEGER', 'b': 'INTEGER'})"
-    )
-    return con.execute(SQL[kind]).fetchone()[0]
+    con.execute("SET threads=1")
+    for rel, arity in w.inputs.items():
+        columns = ", ".join(f"'c{i}': 'INTEGER'" for i in range(arity))
+        con.execute(
+            f"CREATE TABLE {rel} AS SELECT * FROM read_csv('{folder / rel}.csv', "
+            f"header=true, columns={{{columns}}})"
+        )
+    t1 = clock()
+    if w.sql in SQL_LOOPS:
+        setup, step, grown, total = SQL_LOOPS[w.sql]
+        for statement in setup:
+            con.execute(statement)
+        while True:
+            for statement in step:
+                con.execute(statement)
+            if not con.execute(grown).fetchone()[0]:
+                break
+        count = con.execute(total).fetchone()[0]
+    else:
+        count = con.execute(w.sql).fetchone()[0]
+    return {"count": count, "load": t1 - t0, "eval": clock() - t1}
 
 
-def child_clingo(name: str) -> int:
-    import clingo
-
-    _, _, rules, derived = WORKLOADS[name]
-    pl, _ = data_files(name)
-    ctl = clingo.Control(["--warn=none"])
-    ctl.load(str(pl))
-    ctl.add("base", [], rules.replace("\\=", "!=") + f"#show {derived}/2.\n")
-    ctl.ground([("base", [])])
-    count = []
-    ctl.solve(on_model=lambda m: count.append(len(m.symbols(shown=True))))
-    return count[-1]
+CHILDREN = {"foilkit": child_foilkit, "duckdb": child_duckdb}
 
 
 def child_factbase(n: int) -> dict:
@@ -237,77 +197,35 @@ def child_conformance(stems: list[str]) -> dict:
     return out
 
 
-def child_phases(name: str) -> dict:
-    """CPU seconds of each phase of the foilkit (text rules) and DuckDB children."""
-    clock = time.process_time
-    marks = {"start": clock()}
-    import numpy  # noqa: F401
-
-    marks["import numpy"] = clock()
-    import foilkit
-    import foilkit.datalog  # noqa: F401
-
-    marks["import foilkit"] = clock()
-    program = foilkit.parse_program(WORKLOADS[name][2])
-    marks["parse rules"] = clock()
-    facts = _csv_facts(name)
-    marks["load CSV"] = clock()
-    foilkit.evaluate(program, facts).count(WORKLOADS[name][3], 2)
-    marks["evaluate"] = clock()
-    import duckdb  # noqa: F401
-
-    marks["import duckdb"] = clock()
-    child_duckdb(name)
-    marks["DuckDB load CSV + query"] = clock()
-    names = list(marks)
-    return {b: marks[b] - marks[a] for a, b in zip(names, names[1:], strict=False)} | {
-        "process start to first line": marks["start"]
-    }
-
-
-CHILDREN = {
-    "foilkit": child_foilkit,
-    "duckdb": child_duckdb,
-    "clingo": child_clingo,
-    "foilkit-objects": lambda name: child_foilkit(name, "objects"),
-    "foilkit-prolog": lambda name: child_foilkit(name, "prolog"),
-    # The main foilkit child again, with numpy's BLAS threads left at their default.
-    "foilkit-blas": child_foilkit,
-}
-COMPARED = ("foilkit", "duckdb", "clingo")
-
-
-def _child_env(engine: str = "") -> dict[str, str]:
+def _child_env() -> dict[str, str]:
     """The environment of a child: bytecode cached as in any normal installation,
     and single-threaded BLAS.
 
     This machine sets PYTHONDONTWRITEBYTECODE, which makes every process
     recompile foilkit from source (~0.1 s); a pip-installed package would have
     its .pyc files. They go to bench/_data/pycache, not into the source tree.
-
-    numpy's OpenBLAS starts a thread pool when numpy is imported; on an idle
-    machine those threads spin for ~0.1 s of CPU on the other core (wall time
-    is unchanged). No engine here uses BLAS, so every child runs with
-    OPENBLAS_NUM_THREADS=1, except `foilkit-blas`, which shows the default.
+    numpy's OpenBLAS starts a thread pool at import whose threads spin for ~0.1 s
+    of CPU on the other core; no engine here uses BLAS, so every child runs with
+    OPENBLAS_NUM_THREADS=1.
     """
     env = dict(os.environ)
     env.pop("PYTHONDONTWRITEBYTECODE", None)
-    env["PYTHONPYCACHEPREFIX"] = str(DATA / "pycache")
-    if engine == "foilkit-blas":
-        env.pop("OPENBLAS_NUM_THREADS", None)
-    else:
-        env["OPENBLAS_NUM_THREADS"] = "1"
+    env["PYTHONPYCACHEPREFIX"] = str(ROOT / "bench" / "_data" / "pycache")
+    env["OPENBLAS_NUM_THREADS"] = "1"
     return env
 
 
-def run_child(args: list[str], timeout: float = TIMEOUT) -> dict:
-    """Run `python -m bench.datalog --child ...`; wall seconds, peak RSS (MB), its output."""
+def run_process(cmd: list[str], timeout: float = TIMEOUT, stdout=None, env=None) -> dict:
+    """Run `cmd`; wall seconds, CPU seconds and peak RSS (MB) of the process, its output."""
     import subprocess
 
-    cmd = [sys.executable, "-m", "bench.datalog", "--child", *args]
     t0 = time.perf_counter()
     proc = subprocess.Popen(
-        cmd, cwd=ROOT, env=_child_env(args[0]), stdout=subprocess.PIPE, stderr=subprocess.PIPE
+        cmd,
+        cwd=ROOT,
+        env=env if env is not None else _child_env(),
+        stdout=stdout or subprocess.PIPE,
+        stderr=subprocess.PIPE,
     )
     deadline = t0 + timeout
     while True:
@@ -320,21 +238,85 @@ def run_child(args: list[str], timeout: float = TIMEOUT) -> dict:
             return {"timeout": True, "seconds": timeout}
         time.sleep(0.005)
     seconds = time.perf_counter() - t0
-    out, err = proc.stdout.read().decode(), proc.stderr.read().decode()
+    out = proc.stdout.read().decode() if proc.stdout else ""
+    err = proc.stderr.read().decode()
     if os.waitstatus_to_exitcode(status) != 0:
-        return {"error": err.strip().splitlines()[-1] if err.strip() else "failed"}
+        lines = err.strip().splitlines()
+        killed = os.waitstatus_to_exitcode(status) < 0
+        return {
+            "error": ("killed: " if killed else "") + (lines[-1] if lines else "failed"),
+            "mb": usage.ru_maxrss / 1024,
+        }
     return {
         "seconds": seconds,
         "cpu": usage.ru_utime + usage.ru_stime,
         "mb": usage.ru_maxrss / 1024,
-        "result": json.loads(out),
+        "out": out,
     }
+
+
+def run_child(args: list[str], timeout: float = TIMEOUT) -> dict:
+    """`python -m bench.datalog --child ...`, its JSON answer under "result"."""
+    run = run_process([sys.executable, "-m", "bench.datalog", "--child", *args], timeout)
+    if "out" in run:
+        run["result"] = json.loads(run.pop("out"))
+    return run
+
+
+def run_cli(name: str) -> dict:
+    """The CLI on program.pl, answers of the output predicate written to a file."""
+    w = _workloads()[name]
+    folder = data_dir(name)
+    variables = ",".join(f"V{i}" for i in range(w.arity))
+    out = DATA / "cli-answers.txt"
+    with open(out, "w") as f:
+        run = run_process(
+            [
+                sys.executable,
+                "-m",
+                "foilkit.cli",
+                "datalog",
+                str(folder / "program.pl"),
+                "--query",
+                f"{w.output}({variables})",
+            ],
+            stdout=f,
+        )
+    if "cpu" in run:
+        with open(out, "rb") as f:
+            run["result"] = {
+                "count": sum(chunk.count(b"\n") for chunk in iter(lambda: f.read(1 << 24), b""))
+            }
+    out.unlink()
+    return run
+
+
+def _souffle_count(text: str) -> int:
+    return int(text.split()[-1])
+
+
+def run_souffle(name: str, souffle: str, compiled: bool) -> dict:
+    folder = data_dir(name)
+    if not compiled:
+        run = run_process(
+            [souffle, "-j1", "-F", str(folder), "-D", "-", str(folder / "program.dl")]
+        )
+    else:
+        exe = folder / "program-souffle"
+        if not exe.exists():
+            build = run_process([souffle, "-o", str(exe), str(folder / "program.dl")], 900)
+            if "error" in build or "timeout" in build:
+                return build
+        run = run_process([str(exe), "-j1", "-F", str(folder), "-D", "-"])
+    if "out" in run:
+        run["result"] = {"count": _souffle_count(run.pop("out"))}
+    return run
 
 
 # -- the report --------------------------------------------------------------------------
 
 
-def _machine() -> str:
+def _machine(souffle: str | None) -> str:
     # Versions from the metadata: importing the engines here would grow this process,
     # and Linux reports a child's peak RSS as at least its parent's size at the fork.
     import platform
@@ -344,109 +326,123 @@ def _machine() -> str:
 
     free = subprocess.run(["free", "-h"], capture_output=True, text=True).stdout.strip()
     mem = free.splitlines()[1].split()[1] if free else "?"
+    peer = "Soufflé: not found"
+    if souffle:
+        text = subprocess.run([souffle, "--version"], capture_output=True, text=True).stdout
+        peer = "Soufflé " + (text.strip().splitlines() or ["?"])[0].replace("Version: ", "")
     return (
         f"{datetime.now(UTC):%Y-%m-%d %H:%M} UTC; {os.cpu_count()} cores (`nproc`), "
         f"{mem} RAM (`free -h`); Python {platform.python_version()}, numpy {version('numpy')}, "
-        f"DuckDB {version('duckdb')}, clingo {version('clingo')}; "
-        f"load average at start {os.getloadavg()[0]:.1f}"
+        f"DuckDB {version('duckdb')}, {peer}; load average at start {os.getloadavg()[0]:.1f}"
     )
 
 
-def _median_run(args: list[str], repeats: int) -> dict:
-    """The run of median wall time among `repeats` (after one unmeasured warm-up that
-    fills the bytecode cache)."""
-    if not (DATA / "pycache" / "warm" / args[0]).exists():
-        run_child([args[0], "chain1k"])
-        (DATA / "pycache" / "warm" / args[0]).mkdir(parents=True, exist_ok=True)
-    runs = [run_child(args) for _ in range(repeats)]
-    done = sorted((r for r in runs if "seconds" in r and "result" in r), key=lambda r: r["seconds"])
-    if len(done) < len(runs):
-        return next(r for r in runs if r not in done)
-    return done[len(done) // 2]
+ENGINES = ("foilkit", "cli", "duckdb", "souffle", "souffle-compiled")
+TITLES = {
+    "foilkit": "foilkit API",
+    "cli": "foilkit CLI",
+    "duckdb": "DuckDB",
+    "souffle": "Soufflé interp.",
+    "souffle-compiled": "Soufflé compiled",
+}
 
 
-def _cell(run: dict, key: str) -> str:
+def _warm_up() -> None:
+    """One unmeasured run of each Python engine, which fills the bytecode cache."""
+    marker = ROOT / "bench" / "_data" / "pycache" / "warm-datalog"
+    if not marker.exists():
+        run_child(["foilkit", "chain1k"])
+        run_child(["duckdb", "chain1k"])
+        run_cli("chain1k")
+        marker.parent.mkdir(parents=True, exist_ok=True)
+        marker.touch()
+
+
+def measure(name: str, souffle: str | None) -> dict[str, dict]:
+    data_dir(name)
+    _warm_up()
+    runs: dict[str, dict] = {}
+    for engine in ENGINES:
+        if engine.startswith("souffle") and not souffle:
+            runs[engine] = {"skipped": True}
+        elif engine.startswith("souffle"):
+            runs[engine] = run_souffle(name, souffle, engine == "souffle-compiled")
+        elif engine == "cli":
+            runs[engine] = run_cli(name)
+        else:
+            runs[engine] = run_child([engine, name])
+        print(name, engine, runs[engine], flush=True)
+    return runs
+
+
+def _cpu(run: dict) -> str:
     if "timeout" in run:
-        return f"> {TIMEOUT:.0f}"
+        return f"> {TIMEOUT:.0f} s"
     if "skipped" in run:
         return "–"
     if "error" in run:
-        return "error"
-    if key == "seconds":
-        return f"{run['seconds']:.2f} ({run['cpu']:.2f})"
-    return f"{run[key]:.0f}"
+        return f"error ({run['error'][:60]}, {run.get('mb', 0):.0f} MB)"
+    inner = run["result"].get("eval")
+    return f"{run['cpu']:.2f}" + (f" ({inner:.2f})" if inner is not None else "")
 
 
-def bench_engines(names: list[str]) -> tuple[list[str], bool, list[str]]:
-    """The comparison table, whether foilkit beat DuckDB everywhere, and any problems."""
+def _verdicts(name: str, runs: dict[str, dict]) -> list[str]:
+    """The issue's targets for one workload, judged on CPU seconds and peak MB."""
+    ok = {e: r for e, r in runs.items() if "cpu" in r}
+    fk = ok.get("foilkit")
+    if fk is None:
+        return ["foilkit API did not finish"]
+    out = []
+    best = [ok[e] for e in ("duckdb", "souffle") if e in ok]
+    if best:
+        top = min(r["cpu"] for r in best)
+        out.append(
+            f"API ≤ best of DuckDB/Soufflé interp. ({top:.2f}): "
+            f"{'yes' if fk['cpu'] <= top else 'no'}"
+        )
+    if "souffle-compiled" in ok:
+        c = ok["souffle-compiled"]["cpu"]
+        if _workloads()[name].recursive:
+            out.append(f"≤ compiled Soufflé ({c:.2f}): {'yes' if fk['cpu'] <= c else 'no'}")
+        out.append(f"≤ 2× compiled Soufflé: {'yes' if fk['cpu'] <= 2 * c else 'no'}")
+    peers = [ok[e]["mb"] for e in ("duckdb", "souffle", "souffle-compiled") if e in ok]
+    if peers:
+        out.append(
+            f"memory ≤ 2× best peer ({min(peers):.0f} MB): "
+            f"{'yes' if fk['mb'] <= 2 * min(peers) else 'no'}"
+        )
+    if "cli" in ok:
+        out.append(f"CLI ≤ 1.5× API: {'yes' if ok['cli']['cpu'] <= 1.5 * fk['cpu'] else 'no'}")
+    return out
+
+
+def bench_engines(names: list[str], souffle: str | None) -> tuple[list[str], list[str]]:
+    head = " | ".join(f"{TITLES[e]} CPU s" for e in ENGINES)
+    mb = " | ".join(f"{TITLES[e]} MB" for e in ENGINES)
     lines = [
-        "| workload | rows | foilkit s | DuckDB s | clingo s | foilkit MB | DuckDB MB "
-        "| clingo MB | DuckDB/foilkit time | foilkit, rules as objects s "
-        "| foilkit, `read_facts` s | foilkit, default BLAS threads s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        f"| workload | answers | {head} | {mb} |",
+        "|---|---|" + "---|" * (2 * len(ENGINES)),
     ]
-    beats, problems = True, []
-    verdicts: dict[str, list[str]] = {}
+    notes, problems = [], []
     for name in names:
-        data_files(name)
-        runs = {}
-        for engine in CHILDREN:
-            if engine == "clingo" and name == "chain10k":
-                runs[engine] = {"skipped": True}
-                continue
-            runs[engine] = _median_run([engine, name], 1 if name == "chain10k" else REPEATS)
-            print(name, engine, runs[engine], flush=True)
-            if "error" in runs[engine]:
-                problems.append(f"{name} {engine}: {runs[engine]['error']}")
-        counts = {r["result"] for r in runs.values() if "result" in r}
-        if len(counts) != 1:
-            problems.append(f"{name}: engines disagree on the row count: {sorted(counts)}")
-            beats = False
-            continue
-        fk, dk = runs["foilkit"], runs["duckdb"]
-        ratio = "–"
-        if "result" in fk and "result" in dk:
-            ratio = f"{dk['seconds'] / fk['seconds']:.2f}"
-            beats &= fk["seconds"] < dk["seconds"] and fk["mb"] < dk["mb"]
-        else:
-            beats = False
-        for variant in ("foilkit", "foilkit-objects", "foilkit-blas"):
-            run = runs[variant]
-            if "result" in run and "result" in dk:
-                verdicts.setdefault(variant, []).append(
-                    f"{name}: wall {'<' if run['seconds'] < dk['seconds'] else '>='}, "
-                    f"CPU {'<' if run['cpu'] < dk['cpu'] else '>='}, "
-                    f"memory {'<' if run['mb'] < dk['mb'] else '>='} DuckDB's"
-                )
-        cells = [_cell(runs[e], "seconds") for e in COMPARED]
-        cells += [_cell(runs[e], "mb") for e in COMPARED]
-        cells += [ratio, _cell(runs["foilkit-objects"], "seconds")]
-        cells += [_cell(runs["foilkit-prolog"], "seconds"), _cell(runs["foilkit-blas"], "seconds")]
-        lines.append(f"| {name} | {counts.pop():,} | " + " | ".join(cells) + " |")
-    lines.append("")
-    for variant, items in verdicts.items():
-        lines.append(f"- {variant} vs DuckDB: " + "; ".join(items) + ".")
-    return lines, beats, problems
-
-
-def _phase_table(phases: dict[str, dict]) -> list[str]:
-    names = list(phases)
-    rows = [f"| phase | {' | '.join(names)} |", "|---|" + "---|" * len(names)]
-    first = next((p["result"] for p in phases.values() if "result" in p), {})
-    for phase in first:
-        cells = [
-            f"{phases[n]['result'][phase]:.3f}" if "result" in phases[n] else "error"
-            for n in names
-        ]
-        rows.append(f"| {phase} | {' | '.join(cells)} |")
-    return rows
+        runs = measure(name, souffle)
+        counts = {e: r["result"]["count"] for e, r in runs.items() if "result" in r}
+        if len(set(counts.values())) > 1:
+            problems.append(f"{name}: engines disagree on the answer count: {counts}")
+        answers = f"{counts.get('foilkit', next(iter(counts.values()), 0)):,}" if counts else "?"
+        cells = [_cpu(runs[e]) for e in ENGINES]
+        cells += [f"{runs[e]['mb']:.0f}" if "cpu" in runs[e] else "–" for e in ENGINES]
+        lines.append(f"| {name} | {answers} | " + " | ".join(cells) + " |")
+        notes.append(f"- {name}: " + "; ".join(_verdicts(name, runs)) + ".")
+        for engine, run in runs.items():
+            if "error" in run:
+                problems.append(f"{name} {engine}: {run['error']}")
+    return lines + [""] + notes, problems
 
 
 def run_as_child(kind: str, *rest: str) -> int:
     """`--child KIND ARGS...`: one measurement, its result printed as JSON."""
-    if kind == "phases":
-        result = child_phases(rest[0])
-    elif kind == "factbase":
+    if kind == "factbase":
         result = child_factbase(int(rest[0]))
     elif kind == "conformance":
         result = child_conformance(list(rest))
@@ -461,56 +457,59 @@ def main(argv: list[str] | None = None) -> int:
     if argv[:1] == ["--child"] and len(argv) > 1:
         return run_as_child(*argv[1:])
     import argparse
+    import shutil
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", nargs="+", choices=sorted(WORKLOADS), help="workloads to run")
+    parser.add_argument("--only", nargs="+", choices=sorted(_workloads()), help="workloads")
+    parser.add_argument("--souffle", help="the souffle binary (default: souffle on PATH)")
+    parser.add_argument("--out", type=Path, help="with --only: also write the table here")
     args = parser.parse_args(argv)
+    souffle = args.souffle or shutil.which("souffle")
 
-    names = args.only or list(WORKLOADS)
-    machine = _machine()
-    table, beats, problems = bench_engines(names)
+    names = args.only or list(_workloads())
+    machine = _machine(souffle)
+    table, problems = bench_engines(names, souffle)
     if args.only:
-        print("\n".join(table + problems))
+        lines = table + [f"- problem: {p}" for p in problems]
+        if args.out:
+            command = " ".join(["python -m bench.datalog", *argv])
+            args.out.write_text(
+                "\n".join(
+                    [
+                        "# Datalog, some workloads",
+                        "",
+                        f"`{command}`, measured {machine}.",
+                        "",
+                        *lines,
+                    ]
+                )
+                + "\n"
+            )
+        print("\n".join(lines))
         return 0
-    phases = {name: run_child(["phases", name]) for name in ("chain1k", "gp50k")}
     fb = run_child(["factbase", "1000000"])
     conf = run_child(["conformance", "souffle_example_lubm", "souffle_example_hmmer"], 600)
+    notes = {n: w.note for n, w in _workloads().items() if w.note}
     report = [
-        "# Datalog: foilkit vs DuckDB and clingo",
+        "# Datalog: foilkit vs DuckDB and Soufflé",
         "",
-        f"Measured {machine}. `python -m bench.datalog`: the median of {REPEATS} runs per",
-        "engine and workload (chain10k: one run), after one unmeasured warm-up run per",
-        "engine that fills the bytecode cache (see `_child_env`).",
+        f"`python -m bench.datalog{' --souffle ' + args.souffle if args.souffle else ''}`, "
+        f"measured {machine}.",
         "",
-        "Wall seconds of a fresh process (import + load the facts + evaluate + count",
-        "the derived rows), in brackets its CPU seconds (user + system, from `wait4`:",
-        "other work on this shared machine inflates wall times, CPU much less), and its",
-        "peak resident memory (MB). Every engine reads the same CSV file except clingo",
-        "and the `read_facts` column, which read the same facts as a Prolog file.",
-        "Every child runs with OPENBLAS_NUM_THREADS=1 except the last column (see",
-        "`_child_env`: numpy's idle BLAS threads cost CPU on the other core, not wall).",
+        "One run per engine and workload, each a fresh process. CPU seconds of the",
+        "whole process (user + system, from `wait4`), in brackets the CPU seconds of the",
+        "evaluation alone inside it where the engine reports them (foilkit: `evaluate`;",
+        "DuckDB: the query or its semi-naive SQL loop, after loading the tables), and",
+        "peak resident memory of the whole process (MB). Soufflé compiled: the",
+        "binary's run only (its C++ compile is not counted). See the module docstring",
+        "of bench/datalog.py for what each process does, and bench/datalog_workloads.py",
+        "for the generators (fixed seeds) and the programs.",
         "",
-        "- foilkit: numpy parses the CSV, `SymbolTable.intern_array` interns it, the",
-        "  rules are parsed from text with `parse_program` (plain rules take",
-        "  foilkit/fastrules.py, no lark), `evaluate`, then `FactBase.count` (the",
-        "  derived relation stays as row keys until its rows are read). *rules as",
-        "  objects*: the same with the rules built as term objects. *`read_facts`*:",
-        "  facts read from the Prolog file by the parser. *default BLAS threads*: the",
-        "  first foilkit column again, OPENBLAS_NUM_THREADS not set.",
-        "- DuckDB: `read_csv` into a table, a recursive CTE with `UNION` (set semantics).",
-        "- clingo: grounds and solves the same rules and the Prolog facts file.",
+        *(f"- {n}: {note}" for n, note in notes.items()),
         "",
         *table,
         "",
-        f"foilkit faster than DuckDB with less memory on every workload: **{beats}**.",
         *(f"- problem: {p}" for p in problems),
-        "",
-        "## Where a small workload's time goes",
-        "",
-        "CPU seconds per phase in one process (`--child phases`), foilkit with text rules",
-        "first, then DuckDB in the same process (so its import finds Python warm):",
-        "",
-        *_phase_table(phases),
         "",
         "## FactBase memory",
         "",

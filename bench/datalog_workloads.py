@@ -22,8 +22,7 @@ Facts = dict[str, np.ndarray]
 CLOSURE = "path(X,Y) :- edge(X,Y).\npath(X,Y) :- edge(X,Z), path(Z,Y).\n"
 NONLINEAR = "tc(X,Y) :- edge(X,Y).\ntc(X,Z) :- tc(X,Y), tc(Y,Z).\n"
 SAME_GENERATION = (
-    "sg(X,Y) :- parent(P,X), parent(P,Y), X \\= Y.\n"
-    "sg(X,Y) :- parent(A,X), sg(A,B), parent(B,Y).\n"
+    "sg(X,Y) :- parent(P,X), parent(P,Y), X \\= Y.\nsg(X,Y) :- parent(A,X), sg(A,B), parent(B,Y).\n"
 )
 ANDERSEN = (
     "pt(V,O) :- new(V,O).\n"
@@ -32,9 +31,7 @@ ANDERSEN = (
     "pt(V,O) :- load(V,W), pt(W,P), hpt(P,O).\n"
 )
 UNREACHABLE = (
-    "reach(X) :- root(X).\n"
-    "reach(Y) :- reach(X), edge(X,Y).\n"
-    "unreach(X) :- node(X), \\+ reach(X).\n"
+    "reach(X) :- root(X).\nreach(Y) :- reach(X), edge(X,Y).\nunreach(X) :- node(X), \\+ reach(X).\n"
 )
 JOIN3 = "q(X,Y,Z) :- r(X,Y), s(Y,Z), t(Z,7).\n"
 TRIANGLES = "tri(X,Y,Z) :- e(X,Y), e(Y,Z), e(X,Z), X < Y, Y < Z.\n"
@@ -135,11 +132,11 @@ class Workload:
         """The program in Soufflé's syntax: every column a number, inputs from
         `NAME.facts` (tab-separated), the output's size printed."""
         decls = [f".decl {n}({_params(k)})\n.input {n}\n" for n, k in self.inputs.items()]
-        heads = dict.fromkeys(
-            (line.split("(")[0], line.split(":-")[0].count(",") + 1)
+        heads = {
+            line.split("(")[0]: line.split(":-")[0].count(",") + 1
             for line in self.rules.splitlines()
             if ":-" in line
-        )
+        }
         decls += [f".decl {n}({_params(k)})\n" for n, k in heads.items() if n not in self.inputs]
         body = self.rules.replace("\\+ ", "!").replace("\\=", "!=")
         return "".join(decls) + body + f".printsize {self.output}\n"

@@ -200,6 +200,13 @@ class SymbolTable:
         share a rank), atoms by their characters.
         """
         if self._ranks is None or len(self._ranks) != len(self._values):
+            self._decode_caches()
+            if len(self._kinds) and not self._kinds.any():
+                # Every constant an int64: rank by value without a Python sort.
+                order = np.argsort(self._ints, kind="stable")
+                self._ranks = np.empty(len(order), dtype=np.int64)
+                self._ranks[order] = np.arange(len(order))
+                return self._ranks
             vals = self._values
             order = sorted(range(len(vals)), key=lambda i: _standard_order(vals[i]))
             ranks = np.empty(len(vals), dtype=np.int64)
@@ -577,6 +584,26 @@ class FactBase:
         if rel is None:
             return np.empty((0, arity), dtype=np.int64)
         return rel.settle()
+
+    def row_chunks(self, name: str, arity: int, size: int = 1 << 18) -> Iterator[np.ndarray]:
+        """The unique rows of `name/arity` in pieces of at most `size` rows.
+
+        Rows that the Datalog engine left as row keys are decoded piece by
+        piece, never all at once (a large derived relation is never held as
+        rows); the order is storage order.
+        """
+        rel = self._rels.get((name, arity))
+        if rel is None:
+            return
+        if rel.encoded is not None and not rel.pending:
+            chunks, codec = rel.encoded
+            for chunk in chunks:
+                for start in range(0, len(chunk), size):
+                    yield codec.decode(chunk[start : start + size], order="C")
+            return
+        rows = rel.settle()
+        for start in range(0, len(rows), size):
+            yield rows[start : start + size]
 
     def index(self, name: str, arity: int, columns: tuple[int, ...]) -> _Index | None:
         rel = self._rels.get((name, arity))

@@ -105,3 +105,45 @@ def test_zero_arity_and_quoted_constants_print_as_prolog(capsys, tmp_path):
     prog.write_text("p('Hello world'). p(1.5).\nok :- p(1.5).\nq(X) :- p(X).\n")
     _, out, _ = run(capsys, str(prog))
     assert out.splitlines() == ["ok.", "q(1.5).", "q('Hello world')."]
+
+
+def test_count_prints_only_the_numbers(capsys):
+    code, out, _ = run(capsys, FAMILY, "--count")
+    lines = dict(line.split(" ") for line in out.splitlines())
+    assert code == 0 and lines["ancestor/2"] == "9" and lines["childless/1"] == "2"
+    _, out, _ = run(capsys, FAMILY, "--count", "-q", "ancestor(bob,X)")
+    assert out == "2\n"
+
+
+def test_tsv_and_csv_print_the_arguments(capsys, tmp_path):
+    prog = tmp_path / "q.pl"
+    prog.write_text("e(1,'a b'). e(2,'x,\"y\"'). e(3,'t\\tu'). e(4, 2.5).\nf(X,Y) :- e(X,Y).\n")
+    _, out, _ = run(capsys, str(prog), "--format", "tsv")
+    assert out.splitlines() == ["1\ta b", '2\tx,"y"', "3\tt\\tu", "4\t2.5"]
+    _, out, _ = run(capsys, str(prog), "--format", "csv")
+    assert out.splitlines() == ["1,a b", '2,"x,""y"""', "3,t\tu", "4,2.5"]
+    _, out, _ = run(capsys, str(prog))
+    assert out.splitlines() == ["f(1,'a b').", "f(2,'x,\"y\"').", "f(3,'t\\tu').", "f(4,2.5)."]
+
+
+def test_unsorted_prints_the_same_facts(capsys, tmp_path):
+    prog = tmp_path / "c.pl"
+    edges = "".join(f"e({i},{(i * 7) % 50}).\n" for i in range(50))
+    prog.write_text(edges + "p(X,Y) :- e(X,Y).\np(X,Y) :- e(X,Z), p(Z,Y).\nz.\nw :- z.\n")
+    _, sorted_out, _ = run(capsys, str(prog))
+    _, unsorted, _ = run(capsys, str(prog), "--unsorted")
+    assert sorted(unsorted.splitlines()) == sorted(sorted_out.splitlines())
+    assert "w." in sorted_out.splitlines()
+    lines = sorted_out.splitlines()
+    ranked = [tuple(map(int, line[2:-2].split(","))) for line in lines if line.startswith("p(")]
+    assert ranked == sorted(ranked) and len(ranked) == len(set(ranked)) > 50
+
+
+def test_big_integer_and_mixed_constants_print_back(capsys, tmp_path):
+    prog = tmp_path / "b.pl"
+    prog.write_text(f"v({2**70}). v(-3). v('A'). v(1.0). v(1).\nw(X) :- v(X).\n")
+    _, out, _ = run(capsys, str(prog))
+    lines = out.splitlines()
+    # 1 and 1.0 are equal in the standard order of terms: either may come first.
+    assert lines[0] == "w(-3)." and sorted(lines[1:3]) == ["w(1).", "w(1.0)."]
+    assert lines[3:] == [f"w({2**70}).", "w('A')."]

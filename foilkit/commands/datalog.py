@@ -23,9 +23,10 @@ import sys
 
 import numpy as np
 
+from ..answers import FORMATS, sorted_chunks, write_rows
 from ..errors import DatalogError, FoilkitError, ParseError
 from ..facts import FactBase
-from ..terms import Atom, Clause, Const, Var, quote_atom
+from ..terms import Atom, Clause, Const, Var
 
 Key = tuple[str, int]
 
@@ -40,6 +41,20 @@ def register(subparsers) -> None:
     parser.add_argument("file", help="a Prolog-syntax file of facts and rules")
     parser.add_argument("--query", "-q", metavar="ATOM", help="print only facts matching ATOM")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--format",
+        choices=FORMATS,
+        default="prolog",
+        help="prolog: one fact per line (default); tsv or csv: the arguments only",
+    )
+    parser.add_argument(
+        "--count", action="store_true", help="print only the number of facts per predicate"
+    )
+    parser.add_argument(
+        "--unsorted",
+        action="store_true",
+        help="print in evaluation order (still deterministic), skipping the sort",
+    )
     parser.add_argument(
         "--all", action="store_true", help="print the stored facts too, not only derived ones"
     )
@@ -123,13 +138,6 @@ def _matching(facts: FactBase, atom: Atom) -> np.ndarray:
     return rows[mask]
 
 
-def _sorted(facts: FactBase, rows: np.ndarray) -> np.ndarray:
-    if len(rows) < 2 or rows.shape[1] == 0:
-        return rows
-    ranks = facts.symbols.ranks()[rows]
-    return rows[np.lexsort(ranks.T[::-1])]
-
-
 def run(args: argparse.Namespace) -> int:
     from ..datalog import evaluate
     from ..fileio import read_text
@@ -161,32 +169,42 @@ def run(args: argparse.Namespace) -> int:
                 f"foilkit datalog: no predicate {query.pred}/{query.arity} in {args.file}",
                 file=sys.stderr,
             )
-        selected = {(query.pred, query.arity): _matching(result, query)}
+        rows = _matching(result, query)
+        keys = [(query.pred, query.arity)]
+
+        def chunks(key: Key):
+            yield rows
+
     else:
         # Ground facts went into `facts`; every clause left in the program is a rule.
         derived = {clause.head.key for clause in program.clauses}
         keys = result.predicates() if args.all else sorted(derived)
-        selected = {key: result.relation(*key) for key in keys}
+
+        def chunks(key: Key):
+            return result.row_chunks(*key)
+
+    if args.count:
+        for key in keys:
+            n = len(rows) if query is not None else result.count(*key)
+            print(n if query is not None else f"{key[0]}/{key[1]} {n}")
+        return 0
     values = result.symbols._values
     if args.json:
         out = {
-            f"{name}/{arity}": [[values[i] for i in row] for row in _sorted(result, rows).tolist()]
-            for (name, arity), rows in selected.items()
+            f"{name}/{arity}": [
+                [values[i] for i in row]
+                for part in sorted_chunks(result.symbols, chunks((name, arity)), arity)
+                for row in part.tolist()
+            ]
+            for name, arity in keys
         }
         print(json.dumps(out, indent=None, ensure_ascii=False))
         return 0
-    # Each constant's text is made once, not once per fact it appears in.
-    texts: dict[int, str] = {}
-    out = []
-    for (name, arity), rows in selected.items():
-        rows = _sorted(result, rows)
-        for i in np.unique(rows).tolist():
-            if i not in texts:
-                texts[i] = str(Const(values[i]))
-        head = quote_atom(name)
-        if arity == 0:
-            out.extend(f"{head}.\n" for _ in range(len(rows)))
-            continue
-        out.extend(f"{head}({','.join([texts[i] for i in row])}).\n" for row in rows.tolist())
-    sys.stdout.write("".join(out))
+    # Answers are written in chunks as they are decoded, never as one string per fact.
+    sys.stdout.flush()
+    out = sys.stdout.buffer
+    for key in keys:
+        parts = chunks(key) if args.unsorted else sorted_chunks(result.symbols, chunks(key), key[1])
+        write_rows(out, result.symbols, key[0], parts, args.format)
+    out.flush()
     return 0

@@ -146,6 +146,9 @@ def _signature_modes(task, key: Key, hidden: bool, arity: int) -> tuple[tuple[st
         patterns = [tuple(p) for p in task.modes[visible]]
     elif task.directions and visible in task.directions:
         patterns = [tuple(task.directions[visible])]
+    if not patterns and key in task.background.externals:
+        # A Prolog predicate without a direction is called with every argument bound.
+        patterns = [("in",) * visible[1]]
     if not patterns:
         patterns = [("out",) * visible[1]]
     return tuple(prefix + p for p in patterns)
@@ -191,6 +194,11 @@ def build_problem(
         skey = _shift(vkey, hidden)
         if skey in columns:
             declared[skey] = ((EXAMPLE,) if hidden else ()) + tuple(types)
+    if not hidden and any(k in fb.externals and k not in declared for k in body):
+        # A Prolog predicate's rows are not known before it is called, so nothing says
+        # which values it takes: untyped, as Popper reads a bias without types, every
+        # argument of the task then has one type.
+        declared = {k: ("$untyped",) * k[1] for k in columns}
     types = infer_types(
         {k: (c[1:] if hidden else c) for k, c in columns.items()},
         {k: (t[1:] if hidden else t) for k, t in declared.items()},

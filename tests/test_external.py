@@ -133,3 +133,27 @@ def test_foilkit_test_scores_a_recursive_theory_popper_prints(tmp_path, capsys):
     )
     assert main(["test", str(theory), str(tmp_path)]) == 0
     assert "tp 2, fp 0, tn 3, fn 2" in capsys.readouterr().out
+
+
+def test_prolog_predicates_without_types_or_directions_are_called_bound(tmp_path):
+    from foilkit.problem import build_problem
+
+    require_prolog()
+    (tmp_path / "bk.pl").write_text(
+        ":- use_module(library(clpfd)).\n"
+        "right(w(X1,Y),w(X2,Y)) :- X1 #< 9, X2 #= X1 + 1.\n"
+        "at_right(w(9,_)).\n"
+    )
+    (tmp_path / "exs.pl").write_text(
+        "pos(f(w(8,1),w(9,1))).\npos(f(w(2,5),w(3,5))).\n"
+        "neg(f(w(8,1),w(8,1))).\nneg(f(w(2,5),w(9,1))).\nneg(f(w(3,5),w(2,5))).\n"
+    )
+    bias = "head_pred(f,2).\nbody_pred(right,2).\nbody_pred(at_right,1).\n"
+    (tmp_path / "bias.pl").write_text(bias)
+    task = Task.from_directory(tmp_path)
+    problem = build_problem(task)
+    sigs = {s.name: s for s in problem.signatures}
+    assert sigs["right"].modes == (("in", "in"),)
+    assert len(set(problem.head_types) | set(sigs["right"].types)) == 1
+    model = FOIL().fit(task)
+    assert str(model.theory_) == "f(A,B) :- right(A,B)."

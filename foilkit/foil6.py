@@ -59,6 +59,7 @@ class _Type:
     continuous: bool = False
     constants: list[Value] = field(default_factory=list)
     theory: list[Value] = field(default_factory=list)
+    members: set[Value] = field(default_factory=set)  # the constants, for membership
 
 
 @dataclass
@@ -90,6 +91,8 @@ def read_foil6(path: str | Path) -> list[Task]:
 
 def split_unescaped(text: str, sep: str) -> list[str]:
     """Split on `sep` where it is not escaped by a backslash; escapes stay."""
+    if "\\" not in text:
+        return text.split(sep)
     parts, start, i = [], 0, 0
     while i < len(text):
         if text[i] == "\\":
@@ -104,7 +107,11 @@ def split_unescaped(text: str, sep: str) -> list[str]:
 
 
 def unescape(text: str) -> str:
-    return re.sub(r"\\(.)", r"\1", text)
+    return re.sub(r"\\(.)", r"\1", text) if "\\" in text else text
+
+
+def _uncommented(line: str) -> str:
+    return split_unescaped(line, "|")[0] if "|" in line else line
 
 
 def _constant(token: str) -> Value:
@@ -119,14 +126,24 @@ def _constant(token: str) -> Value:
 class _Reader:
     def __init__(self, text: str, filename: str) -> None:
         self.filename = filename
-        self.lines = text.splitlines()
+        # `|` starts a comment, as in FOIL 6 (`\\|` is a bar in a name); a line that is
+        # only a comment is not there at all. `numbers` keeps the file's line numbers.
+        self.lines, self.numbers = [], []
+        for number, line in enumerate(text.splitlines(), 1):
+            if not line.lstrip().startswith("|"):
+                self.lines.append(_uncommented(line))
+                self.numbers.append(number)
         self.types: dict[str, _Type] = {}
         self.relations: dict[str, _Relation] = {}
         self.warnings: list[str] = []
         self.missing: list[int] = []
 
+    def number(self, line: int) -> int:
+        """The file's line number of `line` (1-based among the lines kept)."""
+        return self.numbers[line - 1] if 0 < line <= len(self.numbers) else line
+
     def error(self, line: int, message: str) -> TaskError:
-        return TaskError(f"{self.filename}:{line}: {message}")
+        return TaskError(f"{self.filename}:{self.number(line)}: {message}")
 
     def read(self) -> list[Task]:
         n = len(self.lines)
@@ -183,7 +200,8 @@ class _Reader:
         if kind.name in self.types:
             raise self.error(
                 start + 1,
-                f"type {kind.name} declared twice (first on line {self.types[kind.name].line})",
+                f"type {kind.name} declared twice "
+                f"(first on line {self.number(self.types[kind.name].line)})",
             )
         if body.strip() == "continuous":
             kind.continuous = True
@@ -196,6 +214,7 @@ class _Reader:
                     raise self.error(start + 1, f"empty constant in type {kind.name}")
                 value = _constant(token)
                 kind.constants.append(value)
+                kind.members.add(value)
                 if theory:
                     kind.theory.append(value)
         self.types[kind.name] = kind
@@ -213,7 +232,9 @@ class _Reader:
                 raise self.error(line, f"relation {name}: unknown type {t!r} (declared: {known})")
         if name in self.relations:
             raise self.error(
-                line, f"relation {name} defined twice (first on line {self.relations[name].line})"
+                line,
+                f"relation {name} defined twice "
+                f"(first on line {self.number(self.relations[name].line)})",
             )
         modes = []
         for key in keys.split("/") if keys else ():
@@ -228,13 +249,16 @@ class _Reader:
         i += 1
         negative = False
         while True:
-            if i >= len(self.lines) or not self.lines[i].strip():
+            if i >= len(self.lines):
+                break  # FOIL 6 takes the end of the file for the '.' line
+            if not self.lines[i].strip():
                 raise self.error(line, f"relation {name} does not end with a '.' line")
             text = self.lines[i].strip()
             i += 1
-            if text == ".":
+            # A line that starts with '.' or ';' is one (FOIL 6 ignores the rest of it).
+            if text.startswith("."):
                 break
-            if text == ";":
+            if text.startswith(";"):
                 if negative:
                     raise self.error(i, f"relation {name}: second ';'")
                 negative = True
@@ -244,7 +268,7 @@ class _Reader:
             if values is None:
                 continue
             (rel.neg if negative else rel.pos).append(values)
-            (rel.neg_lines if negative else rel.pos_lines).append(i)
+            (rel.neg_lines if negative else rel.pos_lines).append(self.number(i))
         self.relations[name] = rel
         return i
 
@@ -260,7 +284,7 @@ class _Reader:
         for token, type_name in zip(raw, rel.types, strict=True):
             token = unescape(token.strip())
             if token == MISSING:
-                self.missing.append(line)
+                self.missing.append(self.number(line))
                 return None
             kind = self.types[type_name]
             if kind.continuous:
@@ -271,7 +295,7 @@ class _Reader:
                 values.append(float(token))
                 continue
             value = _constant(token)
-            if value not in kind.constants:
+            if value not in kind.members:
                 raise self.error(line, f"{token!r} is not a constant of type {type_name}")
             values.append(value)
         return tuple(values)
@@ -286,14 +310,17 @@ class _Reader:
             raise self.error(line, f"test cases for {name!r}, which is not a relation above")
         i += 1
         while True:
-            if i >= len(self.lines) or not self.lines[i].strip():
+            if i >= len(self.lines):
+                return i  # the end of the file ends the last test relation
+            if not self.lines[i].strip():
                 raise self.error(line, f"test cases of {name} do not end with a '.' line")
             text = self.lines[i].strip()
             i += 1
-            if text == ".":
+            if text.startswith("."):
                 return i
             parts = split_unescaped(text, ":")
-            label = parts[-1].strip() if len(parts) > 1 else ""
+            # FOIL 6 reads the first character after the ':' and ignores the rest.
+            label = parts[-1].strip()[:1] if len(parts) > 1 else ""
             if label not in ("+", "-"):
                 raise self.error(i, f"a test case is `a,b: +` or `a,b: -`, not {text!r}")
             values = self._tuple(":".join(parts[:-1]), rel, i)

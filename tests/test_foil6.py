@@ -146,7 +146,6 @@ def test_from_foil6_reads_a_file(tmp_path):
         ("T: a.\n\np(T) x\na\n.\n", 3, "key 'x'"),
         ("T: a.\n\np(T)\nb\n.\n", 4, "'b' is not a constant of type T"),
         ("T: a.\nS: continuous.\n\np(T)\na\n.\n*s(T,S)\na,big\n.\n", 8, "'big' is not a number"),
-        ("T: a.\n\np(T)\na\n", 3, "relation p does not end with a '.' line"),
         ("T: a.\n\np(T)\na\n\n.\n", 3, "does not end with a '.' line"),
         ("T: a,\n  b\n", 1, "type declaration does not end with '.'"),
         ("T: a.\nT: b.\n", 2, r"type T declared twice \(first on line 1\)"),
@@ -155,7 +154,8 @@ def test_from_foil6_reads_a_file(tmp_path):
         ("T: a.\n\np(T)\na\n.\np(T)\na\n.\n", 6, "relation p defined twice"),
         ("T: a.\n\np(T)\na\n.\n\nq\na: +\n.\n", 7, "'q', which is not a relation"),
         ("T: a.\n\np(T)\na\n.\n\np\na\n.\n", 8, r"a test case is `a,b: \+`"),
-        ("T: a.\n\np(T)\na\n.\n\np\na: +\n", 7, "test cases of p do not end"),
+        ("T: a.\n\np(T)\na\n.\n\np\na: +\n\n.\n", 7, "test cases of p do not end"),
+        ("T: a.\n\np(T)\na\n.\n\np\na: x\n.\n", 8, "a test case is"),
         ("T: a.\n\np(T)\n;\na\n.\n", 3, "relation p has no positive tuples"),
         (
             "T: a, b.\n\np(T)\na\nb\n;\nb\na\n.\n",
@@ -294,3 +294,33 @@ def test_write_foil6_writes_a_file(tmp_path):
     write_foil6(task, tmp_path / "out.d")
     (back,) = Task.from_foil6(tmp_path / "out.d")
     _same_task(back, task)
+
+
+def test_what_foil6_itself_accepts():
+    # Comments after '|' (a line of only a comment is no line), the end of the file
+    # for the last '.', text after a '.' or ';', and after a test case's label.
+    text = (
+        "| a comment before the types\nT: a, b, c\\|d. | the constants\n\n"
+        "p(T) | a target\na\nc\\|d | with a bar\n; negatives follow\nb\n. end\n"
+        "\np\nb: - (wrong)\na: +\n"
+    )
+    (task,) = parse_foil6(text)
+    assert task.pos == [("a",), ("c|d",)] and task.neg == [("b",)]
+    assert task.test_pos == [("a",)] and task.test_neg == [("b",)]
+    (task,) = parse_foil6("T: a, b.\n\np(T)\na\n;\nb")
+    assert task.neg == [("b",)]
+
+
+def test_line_numbers_count_comment_lines():
+    with pytest.raises(TaskError, match=r"^bad\.d:5: 'x' is not a constant"):
+        parse_foil6("T: a.\n| note\n\np(T)\nx\n.\n", filename="bad.d")
+
+
+def test_crx_without_its_last_line_reads(tmp_path):
+    from tests.shared_data import DATA, require
+
+    text = require(DATA / "foil6" / "crx.d").read_text()
+    assert text.endswith("\n.\n")
+    (whole,) = parse_foil6(text)
+    (cut,) = parse_foil6(text[: -len(".\n")])
+    assert cut.test_pos == whole.test_pos and cut.test_neg == whole.test_neg

@@ -71,6 +71,16 @@ def evaluate(
     `cyclic_negation`, `arity_mismatch`, `unsupported_term`, `type_error`,
     `evaluation_error`) naming the rule at fault.
     """
+    if not isinstance(program, Program | str):
+        raise TypeError(
+            f"evaluate: program must be a foilkit Program or its text, not "
+            f"{type(program).__name__}"
+        )
+    if facts is not None and not isinstance(facts, FactBase):
+        raise TypeError(
+            f"evaluate: facts must be a FactBase (read_facts(text) makes one) or None, not "
+            f"{type(facts).__name__}"
+        )
     if isinstance(program, str):
         from .parser import parse_program
 

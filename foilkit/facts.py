@@ -455,6 +455,9 @@ class FactBase:
 
     @staticmethod
     def _values_of(atom: Atom) -> tuple[Value, ...]:
+        if not isinstance(atom, Atom):
+            hint = f" (parse_atom({atom!r}) reads one)" if isinstance(atom, str) else ""
+            raise TypeError(f"a fact is a foilkit Atom{hint}, not {type(atom).__name__}")
         values = []
         for arg in atom.args:
             if not isinstance(arg, Const):
@@ -464,13 +467,17 @@ class FactBase:
 
     def add(self, atom: Atom) -> None:
         """Add one ground atom (arguments must be constants)."""
-        self.add_tuples(atom.pred, [self._values_of(atom)], arity=atom.arity)
+        values = self._values_of(atom)
+        self.add_tuples(atom.pred, [values], arity=atom.arity)
 
     def add_all(self, atoms: Iterable[Atom]) -> None:
         """Add many ground atoms, batched per predicate."""
         groups: dict[Key, list[tuple[Value, ...]]] = {}
+        if isinstance(atoms, str):
+            raise TypeError("add_all takes foilkit Atoms, not a str (parse_program reads text)")
         for atom in atoms:
-            groups.setdefault(atom.key, []).append(self._values_of(atom))
+            values = self._values_of(atom)
+            groups.setdefault(atom.key, []).append(values)
         for (name, arity), tuples in groups.items():
             self.add_tuples(name, tuples, arity=arity)
 

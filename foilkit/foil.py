@@ -20,6 +20,7 @@ covers; then prune literals and clauses that do not pay for themselves.
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass, field, replace
@@ -43,6 +44,7 @@ from .problem import Problem, build_problem
 from .pruning import prune_theory
 from .recursion import Measure, calls_target, literal_orders, measure_after
 from .scoring import Scored, score_candidates
+from .task import Task
 from .theory import Theory, clause_from_lits, derive, row_keys
 from .trace import Trace
 
@@ -159,6 +161,11 @@ class FOIL:
         """Learn a theory of `task.target` from its examples; returns self."""
         start = time.perf_counter()
         self._check_params()
+        if not isinstance(task, Task):
+            hint = " (Task.from_directory(path) reads a task directory)" if isinstance(
+                task, str | os.PathLike) else ""
+            raise TypeError(f"FOIL.fit: task must be a foilkit Task{hint}, not "
+                            f"{type(task).__name__}")
         problem = build_problem(
             task,
             negatives=self.negatives,

@@ -345,6 +345,11 @@ def _comment_error(source: _Source, offset: int) -> ParseError:
     return source.error("unterminated block comment: '/*' is never closed by '*/'", offset)
 
 
+def _check_text(text: object, function: str) -> None:
+    if not isinstance(text, str):
+        raise TypeError(f"{function}: text must be a str, not {type(text).__name__}")
+
+
 class _Reader:
     """Parses one text: fast blocks of clean fact lines, grammar for the rest."""
 
@@ -528,6 +533,10 @@ def parse_program(
     >>> len(fb), [str(c) for c in prog]
     (2, ['p(X) :- e(X,_).'])
     """
+    _check_text(text, "parse_program")
+    if facts is not None and not isinstance(facts, FactBase):
+        raise TypeError(f"parse_program: facts must be a FactBase or None, not "
+                        f"{type(facts).__name__}")
     reader = _Reader(text, filename, dialect)
     items: list[Clause | Directive] = []
     pending = _Pending()
@@ -554,16 +563,19 @@ def parse_program(
 
 def parse_clause(text: str, *, filename: str | None = None, dialect: str = "prolog") -> Clause:
     """One clause: `parse_clause("p(X) :- q(X).")`."""
+    _check_text(text, "parse_clause")
     return _Reader(text, filename, dialect).parse("clause")
 
 
 def parse_atom(text: str, *, filename: str | None = None, dialect: str = "prolog") -> Atom:
     """One atom or comparison: `parse_atom("edge(a,X)")`, `parse_atom("X =< 3")`."""
+    _check_text(text, "parse_atom")
     return _Reader(text, filename, dialect).parse("atom")
 
 
 def parse_term(text: str, *, filename: str | None = None, dialect: str = "prolog") -> Term:
     """One term: `parse_term("f(X,[a|T])")`."""
+    _check_text(text, "parse_term")
     return _Reader(text, filename, dialect).parse("term")
 
 

@@ -53,6 +53,13 @@ def count(n: int, noun: str) -> str:
 
 
 def _as_values(example: Iterable[object], where: str) -> tuple[Value, ...]:
+    if isinstance(example, str | bytes):
+        raise TaskError(
+            f"{where}: an example is a tuple of values, not the string {example!r} "
+            f"(write ({example!r},) for one value)"
+        )
+    if not isinstance(example, Iterable):
+        raise TaskError(f"{where}: an example is a tuple of values, not {example!r}")
     values = []
     for given in example:
         v = ground_value(given) if isinstance(given, Const | Compound | ListTerm) else given
@@ -201,6 +208,11 @@ class Task:
         neg: list[tuple] = []
         where = kwargs.get("name") or f"{target}/{arity}"
         for i, (facts, args, label) in enumerate(examples):
+            if not _is_label(label):
+                raise TaskError(
+                    f"{where}: example {i} has the label {label!r}; a label is True/False "
+                    "or 1/0"
+                )
             eid = symbols.intern(i)
             if isinstance(facts, FactBase):
                 _add_scene_base(background, facts, eid)
@@ -253,6 +265,13 @@ class Task:
         from .foil6 import read_foil6
 
         return read_foil6(path)
+
+
+def _is_label(label: object) -> bool:
+    """Only booleans and the integers 0 and 1 are labels ("no" or NaN would read as true)."""
+    if isinstance(label, bool | np.bool_):
+        return True
+    return isinstance(label, int | np.integer) and label in (0, 1)
 
 
 def _add_scene_base(background: FactBase, facts: FactBase, eid: int) -> None:

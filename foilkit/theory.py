@@ -135,6 +135,12 @@ def _compile(clause: Clause, hidden: bool) -> list[Lit]:
 def _compile_comparison(clause, literal, index, width):
     left, right = literal.atom.args
     op = literal.atom.pred
+    for side in (left, right):
+        if not isinstance(side, Var | Const):
+            raise FoilkitError(
+                f"clause {clause}: {side} in {literal.atom} is not a variable or a constant; "
+                "a theory's comparisons take no arithmetic (define it by a background rule)"
+            )
     if isinstance(left, Const) and isinstance(right, Var):
         left, right, op = right, left, _FLIP[op]
     if isinstance(left, Const) and isinstance(right, Const):
@@ -227,7 +233,28 @@ class Theory:
         Tuples over `background`, or, for interpretations, `(facts, args)`
         pairs each with its own facts.
         """
+        if isinstance(examples, str | bytes) or not isinstance(examples, Iterable):
+            raise TypeError(
+                f"Theory.covers: examples must be a list of tuples of values, not "
+                f"{type(examples).__name__}"
+            )
         examples = list(examples)
+        if background is not None and not isinstance(background, FactBase):
+            raise TypeError(
+                f"Theory.covers: background must be a FactBase, not {type(background).__name__}"
+            )
+        if not self.interpretations:
+            for example in examples:
+                if isinstance(example, str | bytes) or not isinstance(example, Sequence):
+                    raise TypeError(
+                        f"Theory.covers: an example is a tuple of {self.arity} values, not "
+                        f"{example!r}"
+                    )
+                if len(example) != self.arity:
+                    raise TaskError(
+                        f"Theory.covers: example {tuple(example)!r} has {len(example)} values; "
+                        f"{self.target}/{self.arity} takes {self.arity}"
+                    )
         if not examples:
             return np.zeros(0, dtype=bool)
         if self.interpretations:
@@ -302,7 +329,10 @@ class Theory:
         Negatives are the task's own, or closed-world ones when it has none.
         """
         from .problem import build_problem
+        from .task import Task
 
+        if not isinstance(task, Task):
+            raise TypeError(f"Theory.score: task must be a foilkit Task, not {type(task).__name__}")
         if (task.target, task.arity) != (self.target, self.arity):
             raise TaskError(
                 f"theory of {self.target}/{self.arity} cannot score task of "
@@ -352,7 +382,12 @@ class Theory:
         else:
             raise FoilkitError(f"{source}: no clauses and no '% target: name/arity' header")
         interp = header.get("interpretations", "false").lower() == "true"
-        return cls(clauses, target, n, interp)
+        try:
+            return cls(clauses, target, n, interp)
+        except FoilkitError as err:
+            if source == "<text>":
+                raise
+            raise FoilkitError(f"{source}: {err}") from None
 
 
 def derive(

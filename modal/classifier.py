@@ -526,8 +526,26 @@ class ModeClassifier:
             clf.focus_ = str(data["focus"])
             clf.n_features_in_ = int(data["n_features_in"])
             clf.feature_names_ = tuple(str(n) for n in data["feature_names"])
+            classes = clf.classes_.tolist()
+            if not classes or clf.classes_.ndim != 1 or min(classes) < 0 or any(
+                a >= b for a, b in zip(classes, classes[1:], strict=False)
+            ):
+                raise ValueError(f"classes {classes} are not increasing mode numbers")
+            expected = {(a, b) for i, a in enumerate(classes) for b in classes[i + 1:]}
+            if len(data["pairs"]) != len(expected):
+                raise ValueError(
+                    f"classes {classes} need {len(expected)} pairs, the file has "
+                    f"{len(data['pairs'])}"
+                )
             pairs = []
             for i, p in enumerate(data["pairs"]):
+                pair = (p["positive"], p["negative"])
+                if pair not in expected and pair[::-1] not in expected:
+                    raise ValueError(
+                        f"pairs[{i}] is modes {pair!r}, not a pair of the classes {classes}"
+                    )
+                expected.discard(pair)
+                expected.discard(pair[::-1])
                 clauses = tuple(parse_clause(text) for text in p["clauses"])
                 if any(c.head.key != (TARGET, 1) for c in clauses):
                     raise ValueError(f"pair {i}: a clause is not a clause of {TARGET}/1")

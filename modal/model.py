@@ -442,6 +442,11 @@ class ModalModel:
 
         obj, prop = _split_target(self.target)
         known = getattr(self, "layout_", None)
+        if isinstance(data, str | bytes | os.PathLike):
+            raise ModalError(
+                f"data must be a Dataset, scenes or a state array X, not the file name "
+                f"{os.fsdecode(data)!r}: read the file first (spatial.physics.Dataset.load)"
+            )
         if isinstance(data, Dataset):
             if y is not None or layout is not None:
                 raise ModalError("a Dataset carries its targets and layout: pass neither y nor "

@@ -78,6 +78,9 @@ def model_from_dict(doc: object, source: str = "<model>"):
             f"{source}: not a model file of this version (format {doc.get('format')!r}, "
             f"expected {FORMAT!r})"
         )
+    bad = _non_finite(doc)
+    if bad is not None:
+        raise ModalError(f"{source}: damaged model file: {bad} is not a finite number")
     try:
         model = ModalModel(**doc["params"])
         model._check_params()
@@ -109,6 +112,12 @@ def model_from_dict(doc: object, source: str = "<model>"):
             model.lda_columns_
         ):
             raise ValueError("the classifier reads a different number of columns")
+        # Classes are mode numbers; one past the last mode is the noise class.
+        if model.classifier_ is not None and model.classifier_.classes_.max() > len(model.modes_):
+            raise ValueError(
+                f"classifier.classes {model.classifier_.classes_.tolist()} name modes the "
+                f"file does not have ({len(model.modes_)} modes)"
+            )
     except ModalError as err:
         raise ModalError(f"{source}: damaged model file: {err}") from None
     except (KeyError, TypeError, ValueError, AttributeError) as err:
@@ -118,6 +127,26 @@ def model_from_dict(doc: object, source: str = "<model>"):
         raise ModalError(f"{source}: damaged model file ({err})") from None
     model._loaded = True
     return model
+
+
+def _non_finite(doc: object, where: str = "") -> str | None:
+    """The path (`modes[0].intercept`) of the first NaN or infinity in `doc`, if any.
+
+    Python's json reads NaN and Infinity, which no saved model holds (saving
+    refuses them), and a NaN coefficient would predict NaN without a word."""
+    if isinstance(doc, float):
+        return None if np.isfinite(doc) else where or "the document"
+    if isinstance(doc, dict):
+        items = ((f"{where}.{k}" if where else str(k), v) for k, v in doc.items())
+    elif isinstance(doc, list):
+        items = ((f"{where}[{i}]", v) for i, v in enumerate(doc))
+    else:
+        return None
+    for path, value in items:
+        found = _non_finite(value, path)
+        if found is not None:
+            return found
+    return None
 
 
 def _column(value: object, d: int) -> int:
@@ -142,6 +171,8 @@ def load_model(path: str | os.PathLike):
     text = read_text(path, error=ModalError, what="model file")
     try:
         doc = json.loads(text)
+    except RecursionError:
+        raise ModalError(f"{source}: not a model file (JSON nested too deep)") from None
     except json.JSONDecodeError as err:
         raise ModalError(
             f"{source}: not a complete model file (JSON error at line {err.lineno}, "

@@ -136,7 +136,7 @@ def _compile_comparison(clause, literal, index, width):
     left, right = literal.atom.args
     op = literal.atom.pred
     for side in (left, right):
-        if not isinstance(side, Var | Const):
+        if not isinstance(side, Var) and ground_value(side) is None:
             raise FoilkitError(
                 f"clause {clause}: {side} in {literal.atom} is not a variable or a constant; "
                 "a theory's comparisons take no arithmetic (define it by a background rule)"

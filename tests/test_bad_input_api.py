@@ -105,7 +105,7 @@ def test_arithmetic_in_a_theory_is_an_error_naming_the_clause(tmp_path, capsys):
     assert "th.pl: clause p(A,C) :- q(A), C = '+'(A,1).:" in err
     assert "take no arithmetic" in err and "KeyError" not in err
     with pytest.raises(FoilkitError, match="is not a variable or a constant"):
-        Theory.from_text("p(A) :- q(A), A > 1 * 2.")
+        Theory.from_text("p(A) :- q(A), r(B), A > B + 1.")
 
 
 # -- model files ----------------------------------------------------------------------

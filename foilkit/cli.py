@@ -49,8 +49,22 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
     commands = {ep.name: ep for ep in entry_points(group="foilkit.commands")}
     names = [command] if command in commands else sorted(commands)
+    clashes: dict[str, list[str]] = {}
     for name in names:
-        commands[name].load()(sub)
+        try:
+            register = commands[name].load()
+        except (ImportError, AttributeError) as err:
+            package, problem = unavailable(commands[name], err)
+            if name == command:
+                raise FoilkitError(problem) from None
+            if problem.startswith("the"):
+                clashes.setdefault(package, []).append(name)
+            continue
+        register(sub)
+    for package, names in clashes.items():
+        # Another project's package under foilkit's import name: one line for all its commands.
+        listing = ", ".join(f"`foilkit {n}`" for n in names)
+        print(f"foilkit: {_clash(package)}, so {listing} cannot run{_ADVICE}", file=sys.stderr)
     return parser
 
 
@@ -61,13 +75,63 @@ def _subparser(parser: argparse.ArgumentParser, name: str | None):
     return None
 
 
+_ADVICE = ": install foilkit in a virtual environment of its own"
+# The extra that a subcommand's package needs.
+_EXTRAS = {"spatial": "spatial", "modal": "modal"}
+
+
+def unavailable(ep, err: Exception) -> tuple[str, str]:
+    """`(package, why)`: the package of entry point `ep` and why its subcommand cannot
+    load, in one line.
+
+    foilkit's `modal` and `spatial` share their import names with unrelated
+    PyPI packages (Modal Labs' `modal`, `spatial`); when one of those is what
+    Python imports, the command is named unavailable instead of a traceback.
+    """
+    package = ep.value.split(":")[0].split(".")[0]
+    if _clash(package):
+        return package, f"{_clash(package)}, so `foilkit {ep.name}` cannot run{_ADVICE}"
+    if isinstance(err, AttributeError):
+        return package, f"`foilkit {ep.name}`: {err}; its entry point is stale: reinstall foilkit"
+    extra = _EXTRAS.get(package, package)
+    return package, (
+        f"`foilkit {ep.name}` needs the [{extra}] extra ({err}): "
+        f"pip install 'foilkit[{extra}]'"
+    )
+
+
+def _clash(package: str) -> str:
+    """What is wrong when `package` is another project's, or "" when it is foilkit's."""
+    import importlib.util
+    from importlib.metadata import packages_distributions
+    from pathlib import Path
+
+    module = sys.modules.get(package)
+    spec = importlib.util.find_spec(package) if module is None else None
+    origin = getattr(module, "__file__", None) or (spec.origin if spec else None)
+    ours = Path(__file__).resolve().parent.parent
+    foreign = origin is not None and Path(origin).resolve().parent.parent != ours
+    others = [d for d in packages_distributions().get(package, []) if d != "foilkit"]
+    if not (foreign or others):
+        return ""
+    owner = f", installed by {', '.join(others)}" if others else ""
+    return (
+        f"the '{package}' package Python imports ({origin}{owner}) is another project's "
+        "of the same name, not foilkit's"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] in OWN_COMMANDS:
         # None of foilkit's commands uses BLAS; OpenBLAS's thread pool costs about
         # 20 ms CPU at numpy's import (2 cores), so it starts with one thread.
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    parser = build_parser(argv[0] if argv else None)
+    try:
+        parser = build_parser(argv[0] if argv else None)
+    except FoilkitError as err:
+        print(f"foilkit: {err}", file=sys.stderr)
+        return 1
     args, extra = parser.parse_known_args(argv)
     if extra:
         # Reported by the subcommand's parser, so the usage shown is that command's.

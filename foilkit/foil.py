@@ -640,6 +640,9 @@ class _NoBar:
 def _progress_bar(enabled: bool, total: int):
     if not (enabled and sys.stderr.isatty()):
         return _NoBar()
-    from tqdm import tqdm
+    try:
+        from tqdm import tqdm
+    except ImportError:  # tqdm is not a core dependency: no bar without it
+        return _NoBar()
 
     return tqdm(total=total, desc="FOIL positives covered", unit="ex", leave=False)

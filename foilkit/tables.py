@@ -40,6 +40,8 @@ Key = tuple[str, int]
 
 # Rows fetched from SQLite at a time (its API hands out one tuple per row).
 _SQLITE_BATCH = 1 << 16
+# Rows converted at a time: bounds the temporary arrays of a big table.
+_BATCH = 1 << 18
 
 
 class TableError(FoilkitError):
@@ -49,7 +51,6 @@ class TableError(FoilkitError):
 def _pyarrow():
     try:
         import pyarrow
-        import pyarrow.compute  # noqa: F401  (the submodule, for pyarrow.compute below)
     except ImportError:
         raise TableError(
             "tables need pyarrow: pip install 'foilkit[tables]'"
@@ -57,13 +58,22 @@ def _pyarrow():
     return pyarrow
 
 
-def as_arrow(data: object, where: str = "table"):
-    """`data` as a `pyarrow.Table`, without a row loop.
+def arrow_batches(data: object, where: str = "table"):
+    """`(schema, batches)`: `data` as an iterator of `pyarrow.RecordBatch`, no row loop.
 
     Takes a pyarrow Table or RecordBatch, a pandas or polars DataFrame, a
-    DuckDB relation, or any object with `__arrow_c_stream__` or `__dataframe__`.
+    DuckDB relation (streamed: its rows are never all in Arrow at once), or any
+    object with `__arrow_c_stream__` or `__dataframe__`.
     """
     pa = _pyarrow()
+    if hasattr(data, "to_arrow_reader") and not isinstance(data, pa.Table):
+        reader = data.to_arrow_reader(_BATCH)
+        return reader.schema, iter(reader)
+    table = _arrow_table(pa, data, where)
+    return table.schema, iter(table.to_batches(max_chunksize=_BATCH))
+
+
+def _arrow_table(pa, data: object, where: str):
     if isinstance(data, pa.Table):
         return data
     if isinstance(data, pa.RecordBatch):
@@ -72,14 +82,23 @@ def as_arrow(data: object, where: str = "table"):
     if module == "pandas":
         # The index is not data: a relation is its columns.
         return pa.Table.from_pandas(data, preserve_index=False)
+    if module == "polars":
+        return data.to_arrow()
     if hasattr(data, "__arrow_c_stream__"):
-        return pa.table(data)
+        return pa.RecordBatchReader.from_stream(data).read_all()
     if hasattr(data, "__dataframe__"):
         return pa.interchange.from_dataframe(data)
     raise TableError(
         f"{where}: expected a data frame or Arrow table (pandas, polars, pyarrow, a DuckDB "
         f"relation), not {type(data).__name__}"
     )
+
+
+def as_arrow(data: object, where: str = "table"):
+    """`data` (as `arrow_batches` takes it) as one `pyarrow.Table`."""
+    pa = _pyarrow()
+    schema, batches = arrow_batches(data, where)
+    return pa.Table.from_batches(list(batches), schema=schema)
 
 
 def declared_types(
@@ -107,12 +126,16 @@ def declared_types(
     return types
 
 
-def drop_nulls(table, nulls: str, where: str):
-    """The table without rows holding a NULL (or a float NaN): refused or dropped."""
+def drop_nulls(table, nulls: str, where: str, dropped: dict[str, int] | None = None):
+    """The table without rows holding a NULL (or a float NaN): refused, or dropped and
+    counted per column in `dropped` (the caller warns), or warned about here."""
     pa = _pyarrow()
-    pc = pa.compute
     if nulls not in ("error", "drop"):
         raise TableError(f"nulls must be 'error' or 'drop', not {nulls!r}")
+    if not any(column.null_count or _has_nan(pa, column) for column in table.columns):
+        return table
+    import pyarrow.compute as pc  # only now: its import costs a fifth of a second
+
     bad: dict[str, int] = {}
     keep = None
     for name, column in zip(table.column_names, table.columns, strict=True):
@@ -125,21 +148,58 @@ def drop_nulls(table, nulls: str, where: str):
             keep = pc.invert(missing) if keep is None else pc.and_(keep, pc.invert(missing))
     if not bad:
         return table
-    listing = ", ".join(f"{name} ({count})" for name, count in bad.items())
     if nulls == "error":
         raise TableError(
-            f"{where}: NULL values in column {listing}; facts have no NULLs: fill them, "
-            "or pass nulls='drop' to leave those rows out"
+            f"{where}: NULL values in column {', '.join(bad)}; facts have no NULLs: fill "
+            "them, or pass nulls='drop' to leave those rows out"
         )
-    table = table.filter(keep)
-    warnings.warn(f"{where}: dropped rows with NULL in column {listing}", stacklevel=3)
-    return table
+    if dropped is None:
+        _warn_dropped(where, bad)
+    else:
+        for name, count in bad.items():
+            dropped[name] = dropped.get(name, 0) + count
+    return table.filter(keep)
+
+
+def _has_nan(pa, column) -> bool:
+    if not pa.types.is_floating(column.type):
+        return False
+    return bool(np.isnan(_numpy(pa, _array(column))).any())
+
+
+def _numpy(pa, array) -> np.ndarray:
+    """A numeric or boolean Arrow array without NULLs as numpy, read from its buffer.
+
+    (`Array.to_numpy` would import pandas, half a second, to check for its types.)
+    """
+    kind = array.type
+    data = array.buffers()[1]
+    if data is None or not len(array):
+        return np.empty(0, dtype=bool if pa.types.is_boolean(kind) else np.int64)
+    if pa.types.is_boolean(kind):
+        bits = np.unpackbits(np.frombuffer(data, dtype=np.uint8), bitorder="little")
+        return bits[array.offset : array.offset + len(array)].astype(bool)
+    code = "f" if pa.types.is_floating(kind) else "i" if pa.types.is_signed_integer(kind) else "u"
+    dtype = np.dtype(f"{code}{kind.bit_width // 8}")
+    return np.frombuffer(data, dtype=dtype, count=len(array), offset=array.offset * dtype.itemsize)
+
+
+def _array(column):
+    """One Arrow array of a column (its chunks joined; a lone chunk is not copied)."""
+    if hasattr(column, "chunks"):
+        return column.chunk(0) if column.num_chunks == 1 else column.combine_chunks()
+    return column
+
+
+def _warn_dropped(where: str, dropped: dict[str, int]) -> None:
+    listing = ", ".join(f"{name} ({count})" for name, count in dropped.items())
+    warnings.warn(f"{where}: dropped rows with NULL in column {listing}", stacklevel=4)
 
 
 def intern_column(symbols: SymbolTable, column, where: str) -> np.ndarray:
     """The constant ids of one Arrow column (without NULLs), as an int64 array."""
     pa = _pyarrow()
-    pc = pa.compute
+    column = _array(column)
     kind = column.type
     if pa.types.is_dictionary(kind):
         column = column.cast(kind.value_type)
@@ -151,23 +211,23 @@ def intern_column(symbols: SymbolTable, column, where: str) -> np.ndarray:
         column = column.cast(pa.float64())
         kind = column.type
     if pa.types.is_integer(kind):
-        values = column.to_numpy()
+        values = _numpy(pa, column)
         if values.dtype == np.uint64 and len(values) and values.max() > np.iinfo(np.int64).max:
             raise TableError(f"{where}: integers past the int64 range")
         return symbols.intern_array(values.astype(np.int64, copy=False))
     if pa.types.is_floating(kind):
-        values = column.to_numpy().astype(np.float64, copy=False)
+        values = _numpy(pa, column).astype(np.float64, copy=False)
         if not np.isfinite(values).all():
             raise TableError(f"{where}: infinite values are not constants")
         return symbols.intern_array(values)
     if pa.types.is_boolean(kind):
         ids = symbols.intern_many(["false", "true"])
-        return ids[column.to_numpy(zero_copy_only=False).astype(np.int64)]
+        return ids[_numpy(pa, column).astype(np.int64)]
     if pa.types.is_string(kind) or pa.types.is_large_string(kind) or _is_string_view(pa, kind):
         # Each distinct string becomes a Python object once: the dictionary, not the rows.
-        encoded = pc.dictionary_encode(column.combine_chunks())
+        encoded = column.dictionary_encode()
         ids = symbols.intern_many(encoded.dictionary.to_pylist())
-        return ids[encoded.indices.to_numpy(zero_copy_only=False).astype(np.int64)]
+        return ids[_numpy(pa, encoded.indices).astype(np.int64)]
     raise TableError(
         f"{where}: columns of type {kind} are not constants (numbers, strings, booleans, dates)"
     )
@@ -185,21 +245,31 @@ def add_table(
     types: Sequence[str] | Mapping[str, str] | None = None,
     nulls: str = "error",
 ) -> Key:
-    """Add the rows of `data` to `facts` as the relation `name`; returns its key."""
+    """Add the rows of `data` to `facts` as the relation `name`; returns its key.
+
+    Batch by batch, so the interned ids of a batch are the only copy made.
+    """
+    pa = _pyarrow()
     where = f"table {name}"
-    table = as_arrow(data, where)
-    if not table.num_columns:
+    schema, batches = arrow_batches(data, where)
+    if not len(schema):
         raise TableError(f"{where}: no columns")
-    declared = declared_types(table.column_names, types, where)
-    table = drop_nulls(table, nulls, where)
-    key = (name, table.num_columns)
-    columns = [
-        intern_column(facts.symbols, column, f"{where}, column {cname}")
-        for cname, column in zip(table.column_names, table.columns, strict=True)
-    ]
-    facts.add_rows(key, np.stack(columns, axis=1) if len(table) else np.empty((0, key[1])))
+    declared = declared_types(schema.names, types, where)
+    key = (name, len(schema))
+    dropped: dict[str, int] = {}
+    for batch in batches:
+        table = drop_nulls(pa.Table.from_batches([batch]), nulls, where, dropped)
+        if not len(table):
+            continue
+        columns = [
+            intern_column(facts.symbols, column, f"{where}, column {cname}")
+            for cname, column in zip(table.column_names, table.columns, strict=True)
+        ]
+        facts.add_rows(key, np.stack(columns, axis=1))
+    if dropped:
+        _warn_dropped(where, dropped)
     facts.declare(*key)
-    facts.columns[key] = tuple(table.column_names)
+    facts.columns[key] = tuple(schema.names)
     if declared is not None:
         facts.argument_types[key] = declared
     return key
@@ -209,21 +279,15 @@ def add_table(
 
 
 def _decoded(facts: FactBase, ids: np.ndarray, where: str, arrow: bool):
-    """One column of ids as numbers or strings, one Python object per distinct id."""
-    unique, inverse = np.unique(ids, return_inverse=True)
-    values = facts.symbols.values(unique.tolist())
-    kinds = {type(v) for v in values}
-    if kinds <= {int}:
-        return np.array(values, dtype=np.int64)[inverse]
-    if kinds <= {int, float}:
-        return np.array(values, dtype=np.float64)[inverse]
-    if kinds == {str} and arrow:
-        pa = _pyarrow()
-        dictionary = pa.DictionaryArray.from_arrays(pa.array(inverse), pa.array(values))
-        return dictionary.cast(pa.string())
-    if arrow:
-        raise TableError(f"{where} mixes numbers and atoms: Arrow columns hold one type")
-    return np.array(values, dtype=object)[inverse]
+    """One column of ids as its values (`SymbolTable.decode`), for Arrow or pandas."""
+    values = facts.symbols.decode(ids)
+    if not arrow:
+        return values
+    pa = _pyarrow()
+    try:
+        return pa.array(values)
+    except (pa.ArrowInvalid, pa.ArrowTypeError):
+        raise TableError(f"{where} mixes numbers and atoms: Arrow columns hold one type") from None
 
 
 def _names(facts: FactBase, key: Key, columns: Sequence[str] | None) -> list[str]:
@@ -570,9 +634,9 @@ def _target_table(background: object, target: object, predicate: str):
 def _labels(column, where: str) -> np.ndarray:
     pa = _pyarrow()
     if pa.types.is_boolean(column.type):
-        return column.to_numpy(zero_copy_only=False).astype(bool)
+        return _numpy(pa, _array(column))
     if pa.types.is_integer(column.type):
-        values = column.to_numpy()
+        values = _numpy(pa, _array(column))
         if np.isin(values, [0, 1]).all():
             return values.astype(bool)
     raise TableError(f"{where}: labels are booleans (or 0/1), not {column.type}")

@@ -25,7 +25,8 @@ HEADING = re.compile(r"^#### `([\w.]+)`$", re.M)
 
 
 def exported(module_name: str) -> list[str]:
-    module = importlib.import_module(module_name)
+    # spatial and modal need their extras; a core-only install skips their pages.
+    module = pytest.importorskip(module_name)
     names = getattr(module, "__all__", None)
     if names is not None:
         return list(names)
@@ -111,4 +112,10 @@ def test_reference_is_what_the_docstrings_generate(key):
     spec = importlib.util.spec_from_file_location("gen_api", ROOT / "docs" / "gen_api.py")
     gen_api = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(gen_api)
-    assert (API / f"{key}.md").read_text(encoding="utf-8") == gen_api.page(key)
+    try:
+        page = gen_api.page(key)
+    except ModuleNotFoundError as err:
+        if key == "foilkit":
+            raise
+        pytest.skip(f"{key} needs {err.name}, of an extra that is not installed")
+    assert (API / f"{key}.md").read_text(encoding="utf-8") == page

@@ -8,7 +8,6 @@ programs, hand-made and hypothesis-generated.
 import itertools
 import random
 
-import networkx as nx
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -40,6 +39,7 @@ def edges_fb(edges) -> FactBase:
 
 
 def nx_closure(edges, nodes) -> set[tuple]:
+    nx = pytest.importorskip("networkx")  # an extra's package: these oracles skip without it
     g = nx.DiGraph()
     g.add_nodes_from(nodes)
     g.add_edges_from(edges)
@@ -99,6 +99,7 @@ def test_same_generation_on_random_trees_matches_depths():
             "sg(X,Y) :- par(X,P), par(Y,P), X \\= Y.\nsg(X,Y) :- par(X,A), sg(A,B), par(Y,B).\n"
         )
         got = rows_of(evaluate(program, fb), "sg", 2)
+        nx = pytest.importorskip("networkx")
         tree = nx.DiGraph((p, c) for c, p in parent_of.items())
         depth = nx.shortest_path_length(tree, 0)
         want = {(a, b) for a in range(1, n) for b in range(1, n) if a != b and depth[a] == depth[b]}

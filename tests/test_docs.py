@@ -58,10 +58,20 @@ def shell_steps(body: str) -> list[tuple[str, str]]:
     return [(cmd, "\n".join(out)) for cmd, out in steps]
 
 
+# Packages of pyproject.toml's extras: a page that needs one not installed is skipped.
+EXTRAS = {"shapely", "networkx", "scipy", "sklearn", "pymunk", "matplotlib", "tqdm", "pandas",
+          "polars", "pyarrow", "duckdb"}
+
+
 def run_python(body: str, namespace: dict) -> str:
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        exec(compile(body, "<doc>", "exec"), namespace)
+        try:
+            exec(compile(body, "<doc>", "exec"), namespace)
+        except ModuleNotFoundError as err:
+            if err.name not in EXTRAS:
+                raise
+            pytest.skip(f"needs {err.name}, of an extra that is not installed")
     return out.getvalue()
 
 

@@ -61,7 +61,7 @@ def test_dictionary_dates_and_chunked_columns():
 
 def test_nulls_are_refused_naming_the_column_or_dropped_with_a_warning():
     frame = pd.DataFrame({"a": [1.0, None, 3.0], "b": ["x", "y", None]})
-    with pytest.raises(TableError, match=r"table t: NULL values in column a \(1\), b \(1\)"):
+    with pytest.raises(TableError, match=r"table t: NULL values in column a, b;"):
         FactBase.from_dataframe("t", frame)
     with pytest.warns(UserWarning, match="dropped rows with NULL"):
         fb = FactBase.from_dataframe("t", frame, nulls="drop")
@@ -244,3 +244,10 @@ def test_task_from_tables_frame_target_needs_a_predicate():
         Task.from_tables({"parent": _parent_frame()}, pd.DataFrame(GRAND))
     with pytest.raises(TableError, match="no target table 'gp'; the tables are parent"):
         Task.from_tables({"parent": _parent_frame()}, "gp")
+
+
+def test_sliced_arrow_columns_are_read_from_their_offset():
+    table = pa.table({"n": [1, 2, 3, 4], "b": [True, False, True, False], "f": [0.5, 1.5, 2.5,
+                                                                              3.5]})
+    fb = FactBase.from_arrow("t", table.slice(1, 2))
+    assert sorted(str(a) for a in fb) == ["t(2,false,1.5)", "t(3,true,2.5)"]

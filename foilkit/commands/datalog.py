@@ -39,6 +39,9 @@ def register(subparsers) -> None:
         "comparisons) and print the facts it derives, one per line.",
     )
     parser.add_argument("file", help="a Prolog-syntax file of facts and rules")
+    parser.add_argument(
+        "--db", metavar="FILE", help="a DuckDB or SQLite file whose tables are stored facts"
+    )
     parser.add_argument("--query", "-q", metavar="ATOM", help="print only facts matching ATOM")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
@@ -147,6 +150,10 @@ def run(args: argparse.Namespace) -> int:
     try:
         query = _query_atom(args.query, args.dialect) if args.query else None
         facts = FactBase()
+        if args.db is not None:
+            from ..tables import open_database, read_database
+
+            facts = read_database(open_database(args.db))
         program = parse_program(text, filename=args.file, dialect=args.dialect, facts=facts)
         try:
             result = evaluate(program, facts, dialect=args.dialect, filename=args.file)

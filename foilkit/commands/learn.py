@@ -37,6 +37,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--example", metavar="NAME", help="a shipped example instead of PATH (foilkit examples)"
     )
     parser.add_argument("--target", metavar="NAME/ARITY", help="the predicate to learn")
+    parser.add_argument(
+        "--db", metavar="FILE",
+        help="learn from a DuckDB or SQLite file instead of PATH: each table is a relation, "
+        "--target names the table of examples",
+    )
+    parser.add_argument(
+        "--label", metavar="COLUMN",
+        help="with --db: the target table's boolean column telling positives from negatives "
+        "(without it every row is positive, negatives come from the closed world)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
         "--time-limit", type=float, metavar="S", help="stop after S seconds with the best so far"
@@ -72,6 +82,17 @@ def task_source(args: argparse.Namespace) -> Iterator[Path]:
         )
     with example.path() as path:
         yield path
+
+
+def _database_task(args: argparse.Namespace) -> Task:
+    from ..tables import open_database
+    from ..task import Task
+
+    if args.path is not None or args.example is not None:
+        raise TaskError("give a task PATH, --example NAME or --db FILE (one of them)")
+    if args.target is None:
+        raise TaskError(f"{args.db}: --db needs --target TABLE, the table of examples")
+    return Task.from_tables(open_database(args.db), args.target, label=args.label)
 
 
 def _summary(task: Task, score: dict, test: dict | None, model) -> str:
@@ -118,10 +139,17 @@ def run(args: argparse.Namespace) -> int:
     from ..task import read_tasks
     from .test import test_score
 
-    with task_source(args) as path:
+    if args.db is not None:
+        path, tasks = Path(args.db), [_database_task(args)]
         if args.save:
-            check_save(args.save, input_files(path), args.force)
-        tasks = read_tasks(path, target=args.target)
+            check_save(args.save, [path], args.force)
+    elif args.label is not None:
+        raise TaskError("--label names a column of the --db target table; give --db FILE")
+    else:
+        with task_source(args) as path:
+            if args.save:
+                check_save(args.save, input_files(path), args.force)
+            tasks = read_tasks(path, target=args.target)
     if args.save and len(tasks) > 1:
         raise TaskError(f"{path} has {len(tasks)} targets; --save needs one (use --target)")
     progress = not args.quiet and not args.json and sys.stderr.isatty()

@@ -11,7 +11,7 @@ calls itself).
     >>> theory = Theory.from_text("grandparent(A,B) :- parent(A,C), parent(C,B).")
     >>> print(theory.to_sql())
     SELECT DISTINCT t0.arg0 AS arg0, t1.arg1 AS arg1
-    FROM "parent" AS t0, "parent" AS t1
+    FROM parent AS t0, parent AS t1
     WHERE t1.arg0 = t0.arg1
 
 Tables are named after their predicates and their columns come from the
@@ -81,10 +81,7 @@ class _Schema:
     def cols(self, key: Key) -> list[str]:
         if key not in self.columns:
             named = self.background.columns.get(key) if self.background is not None else None
-            self.columns[key] = [
-                quote_identifier(c) if c != f"arg{i}" else c
-                for i, c in enumerate(named or default_columns(key[1]))
-            ]
+            self.columns[key] = [quote_identifier(c) for c in named or default_columns(key[1])]
         return self.columns[key]
 
     def types(self) -> dict[Key, tuple[str, ...]]:

@@ -24,6 +24,7 @@ polars and duckdb as you use them).
 
 from __future__ import annotations
 
+import re
 import sqlite3
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
@@ -437,8 +438,30 @@ def write_database(con: object, facts: FactBase, keys: Iterable[Key] | None = No
 
 
 def quote_identifier(name: str) -> str:
-    """`name` as a SQL identifier in double quotes (both DuckDB and SQLite read it)."""
+    """`name` as a SQL identifier: bare when it is a plain lower-case word that is no
+    keyword, else in double quotes (as DuckDB and SQLite both read them)."""
+    if _PLAIN.fullmatch(name) and name not in _KEYWORDS:
+        return name
     return '"' + name.replace('"', '""') + '"'
+
+
+_PLAIN = re.compile(r"[a-z_][a-z0-9_]*")
+# Reserved in DuckDB or SQLite (or the SQL standard), so never left bare.
+_KEYWORDS = frozenset(
+    "abort action add after all alter analyze and any array as asc attach autoincrement before "
+    "begin between both by cascade case cast check collate column commit conflict constraint "
+    "create cross current current_date current_time current_timestamp database default "
+    "deferrable deferred delete desc detach distinct do drop each else end escape except "
+    "exclude exclusive exists explain fail false fetch filter first following for foreign from "
+    "full glob group groups having if ignore immediate in index indexed initially inner insert "
+    "instead intersect into is isnull join key last lateral leading left like limit match "
+    "natural no not nothing notnull null nulls of offset on only or order others outer over "
+    "partition pivot plan pragma preceding primary qualify query raise range recursive "
+    "references regexp reindex release rename replace restrict returning right rollback row "
+    "rows savepoint select set some table temp temporary then ties to trailing transaction "
+    "trigger true unbounded union unique unpivot update user using vacuum values view virtual "
+    "when where window with without".split()
+)
 
 
 def _database_kind(con: object) -> str:

@@ -100,7 +100,7 @@ def test_sql_background_rules_become_ctes():
     theory = Theory.from_text("aunt(A,B) :- female(A), sibling(A,C), parent(C,B).")
     for dialect in ("duckdb", "sqlite"):
         sql = theory.to_sql(dialect, background=bk, rules=rules)
-        assert '"sibling"' in sql
+        assert "sibling(arg0, arg1) AS" in sql
         assert _run(dialect, bk, sql) == set()
     rules_rec = "anc(X,Y) :- parent(X,Y).\nanc(X,Y) :- parent(X,Z), anc(Z,Y)."
     theory = Theory.from_text("top(A) :- anc(A,B), female(B).")
@@ -129,3 +129,15 @@ def test_sql_refuses_bad_dialect_and_interpretations():
         theory.to_sql("oracle")
     with pytest.raises(SQLError, match="interpretations"):
         Theory(theory.clauses, "p", 1, interpretations=True).to_sql()
+
+
+def test_identifiers_are_quoted_where_sql_needs_it():
+    bk = FactBase()
+    bk.add_tuples("order", [("a", "b")])
+    bk.add_tuples("Edge", [("a", "b")])
+    bk.columns[("Edge", 2)] = ("from", "to x")
+    theory = Theory.from_text("p(A) :- 'order'(A,B), 'Edge'(B,C).")
+    sql = theory.to_sql(background=bk)
+    assert '"order" AS t0' in sql and '"Edge" AS t1' in sql and 't1."from" = t0.arg1' in sql
+    assert _run("duckdb", bk, sql) == set()
+    assert _run("sqlite", bk, sql) == set()

@@ -199,7 +199,7 @@ def test_task_from_tables_database_with_labels(tmp_path):
     theory = FOIL().fit(task).theory_
     assert theory.score(task)["accuracy"] == 1.0
     sql = theory.to_sql(background=task.background)
-    assert '"elder"' in sql
+    assert "AS elder" in sql
     assert sorted(con.execute(sql).fetchall()) == sorted(GRAND)
 
 

@@ -161,6 +161,7 @@ def test_a_byte_order_mark_is_accepted(tmp_path, capsys):
 
 
 def test_world_out_is_checked_before_simulating(tmp_path, capsys):
+    pytest.importorskip("shapely")  # `foilkit world` needs the [spatial] extra
     code, _, err = run(capsys, "world", "--seeds", "0", "--out", tmp_path, "--quiet")
     assert code == 1 and f"{tmp_path}: it is a directory" in err
     code, _, err = run(capsys, "world", "--seeds", "0", "--out", tmp_path / "no" / "x.npz")
@@ -170,6 +171,7 @@ def test_world_out_is_checked_before_simulating(tmp_path, capsys):
 def test_a_text_file_to_world_summary(tmp_path, capsys):
     path = tmp_path / "notes.txt"
     path.write_text("hello\n")
+    pytest.importorskip("shapely")
     code, _, err = run(capsys, "world", "--summary", path)
     assert code == 1 and "not a .npz file" in err and "pickle" not in err
 

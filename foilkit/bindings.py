@@ -69,7 +69,13 @@ class Lit:
         return (self.pred, len(self.args))
 
     def new_vars(self, width: int) -> int:
-        """How many variables this literal introduces on a table of `width`."""
+        """How many variables this literal introduces on a table of `width`.
+
+        A negated literal introduces none: its new variables are anonymous
+        (`\\+ parent(A,_)`, no value of them makes it true).
+        """
+        if self.negated:
+            return 0
         return len({a for a in self.args if a >= width})
 
 

@@ -3,7 +3,8 @@
 A candidate uses at least one variable already in the clause; the others
 are new. Arguments respect the types of the clause's variables and the
 in/out modes of the predicate (an `in` argument must be an existing
-variable). Negations are tried over existing variables only; `X = Y` and
+variable). Negations are tried too, their new variables anonymous
+(`\\+ parent(A,_)`: A has no child); `X = Y` and
 `X \\= Y` between variables of one type; `X = c` for the task's theory
 constants; thresholds on continuous variables are scanned separately
 (`threshold_vars`, scored all at once by `gain.threshold_gains`).
@@ -64,7 +65,9 @@ def relation_candidates(
     body: Sequence[Lit],
     *,
     max_vars: int,
-    negation: bool = True,
+    negation: bool | str = True,
+    depths: Sequence[int] | None = None,
+    max_depth: int | None = None,
 ) -> tuple[list[LiteralGroup], int]:
     """Every predicate literal that may extend a clause with these variable types,
     grouped by bound positions, and how many there are.
@@ -73,13 +76,18 @@ def relation_candidates(
     variables (existing ones in order, new last, the first argument slowest),
     each literal followed by its negation; that order is FOIL's last tie-break.
     A literal already implied by the body (`_matches_any`) is left out.
+    `negation` True negates every literal, "bound" only those without new
+    variables, False none. With
+    `max_depth`, a literal may introduce variables only where those it takes
+    have `depths` under it (FOIL 6's variable depth: the head's are 0, a new
+    one is one deeper than the deepest it is introduced from).
     """
     width = len(var_types)
     start = 1 if problem.hidden else 0
     by_key: dict[tuple, list[tuple[int, ...]]] = {}
-    for lit in body:
+    for lit, args in zip(body, _private_args(body, len(problem.head_types)), strict=True):
         if not lit.is_comparison:
-            by_key.setdefault((lit.key, lit.negated), []).append(lit.args)
+            by_key.setdefault((lit.key, lit.negated), []).append(args)
     groups: list[LiteralGroup] = []
     count = 0
     for sig in problem.signatures:
@@ -91,9 +99,11 @@ def relation_candidates(
             max_vars,
             start,
             recursive,
-            negation and not recursive,
+            False if recursive else negation,
             tuple(by_key.get((sig.key, False), ())),
             tuple(by_key.get((sig.key, True), ())),
+            None if max_depth is None or depths is None else tuple(depths),
+            max_depth,
         )
         groups += [LiteralGroup(sig, *part, offset=count) for part in parts]
         count += n
@@ -109,9 +119,11 @@ def _signature_candidates(
     max_vars: int,
     start: int,
     recursive: bool,
-    negation: bool,
+    negation: bool | str,
     present: tuple[tuple[int, ...], ...],
     negated_present: tuple[tuple[int, ...], ...],
+    depths: tuple[int, ...] | None = None,
+    max_depth: int | None = None,
 ):
     """`relation_candidates` of one signature, as the fields of its `LiteralGroup`s
     (but the signature and offset), and their count. The same few come back for
@@ -124,9 +136,15 @@ def _signature_candidates(
     is_new = combos == _NEW
     new = is_new[:, start:].sum(axis=1)
     args = np.where(is_new, width + np.cumsum(is_new, axis=1) - 1, combos)
+    if depths is not None and max_depth is not None and width:
+        depth = np.array(depths, dtype=np.int64)[np.where(is_new, 0, combos)]
+        deepest = np.where(is_new, 0, depth).max(axis=1, initial=0)
+        shallow = (new == 0) | (deepest < max_depth)
+        combos, is_new, new, args = combos[shallow], is_new[shallow], new[shallow], args[shallow]
     positive = ~_matches_any(args, present, width)
     if negation:
-        negated = (new == 0) & ~_matches_any(args, negated_present, None)
+        anonymous = negation is True
+        negated = (anonymous | (new == 0)) & ~_matches_any(args, negated_present, width)
     else:
         negated = np.zeros(len(args), dtype=bool)
     flags = np.stack([positive, negated], axis=1)
@@ -212,20 +230,45 @@ def _modes_ok(sig: Signature, is_new: np.ndarray) -> np.ndarray:
     return ok
 
 
-def _matches_any(
-    args: np.ndarray, existing: Sequence[tuple[int, ...]], width: int | None
-) -> np.ndarray:
-    """Per row: is some body literal of the same predicate equal to it (`width` None)
-    or, with the clause width, equal on the existing variables?
+def _private_args(body: Sequence[Lit], width: int) -> list[tuple[int, ...]]:
+    """Each literal's arguments with PRIVATE where it has a variable that no other
+    literal uses: one it introduces and nothing after it reads, or, in a negated
+    literal, any new one (those stand for "some value")."""
+    widths, used = [], set()
+    for lit in body:
+        widths.append(width)
+        used.update(a for a in lit.args if a < width)
+        if not lit.negated:
+            width += lit.new_vars(width)
+    return [
+        tuple(
+            PRIVATE if a >= w and (lit.negated or a not in used) and lit.args.count(a) == 1
+            else a
+            for a in lit.args
+        )
+        for lit, w in zip(body, widths, strict=True)
+    ]
 
-    The second is implication: the candidate's new variables are all distinct,
-    so they can stand for the other literal's arguments, and the candidate
-    would exclude nothing.
+
+PRIVATE = -2
+
+
+def _matches_any(args: np.ndarray, existing: Sequence[tuple[int, ...]], width: int) -> np.ndarray:
+    """Per row: is some body literal of the same predicate and sign a repeat of it, equal
+    but for private variables?
+
+    That is implication: where the other literal has a variable that
+    nothing else uses (PRIVATE), a new variable of the candidate can stand for
+    it, and the candidate would exclude nothing. Where that variable is used
+    further on, a second literal with a fresh variable says something else
+    (a train with a long car and a train with another car that has three
+    wheels), as FOIL 6's `Repetitious` allows.
     """
     out = np.zeros(len(args), dtype=bool)
-    free = args >= width if width is not None else np.zeros(args.shape, dtype=bool)
+    free = args >= width
     for other in existing:
-        out |= np.all(free | (args == np.array(other, dtype=np.int64)), axis=1)
+        other = np.array(other, dtype=np.int64)
+        out |= np.all(np.where(other == PRIVATE, free, args == other), axis=1)
     return out
 
 

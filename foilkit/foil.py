@@ -23,59 +23,24 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
 
 from . import mdl
-from .bindings import (
-    Lit,
-    Store,
-    Table,
-    body_covers,
-    covered_examples,
-    extend,
-    extension_counts,
-)
-from .candidates import literal_shape, without_literal
+from .bindings import Lit, Store, body_covers
+from .candidates import without_literal
 from .errors import FoilkitError, TaskError
-from .gain import foil_gain, info
+from .grow import Clause, Grower
 from .problem import Problem, build_problem
 from .pruning import prune_theory
-from .recursion import Measure, calls_target, literal_orders, measure_after
-from .scoring import Scored, score_candidates
+from .recursion import Measure, calls_target, measure_after
 from .task import Task
 from .theory import Theory, clause_from_lits, derive, row_keys
 from .trace import Trace
 
-# Chosen literals in a row that may leave the negative examples covered unchanged.
-_PATIENCE = 3
-
-# Literals whose gains are within this many bits of the best are near ties (at most
-# _NEAR_TIES of them), told apart by the examples they separate.
-_NEAR_BITS = 1.0
-_NEAR_TIES = 8
-
 # Head tuples up to which the partial definition is completed over the whole type domain.
 _UNIVERSE_LIMIT = 200_000
-
-
-@dataclass
-class _Clause:
-    """A clause being grown: its body, variable types, bindings and encoding cost."""
-
-    body: list[Lit]
-    var_types: list[str]
-    table: Table
-    # Candidates each literal was chosen from; 0 for determinate literals, which
-    # cost nothing (FOIL 6): they only name values that the clause already fixes.
-    choices: list[int] = field(default_factory=list)
-    # Where the theory's recursive literals, this clause's included, all decrease.
-    measure: Measure = field(default_factory=Measure)
-
-    @property
-    def bits(self) -> float:
-        return mdl.clause_bits(self.choices)
 
 
 class FOIL:
@@ -83,19 +48,27 @@ class FOIL:
 
     Hyper-parameters (None takes the task's bias, then the default):
     `max_body` literals per clause (10), `max_vars` visible variables per
-    clause (head arity + 10), `max_clauses`; `min_accuracy` of an accepted
+    clause (head arity + 12), `max_clauses`; `min_accuracy` of an accepted
     clause; `mdl` encoding-length stopping and pruning; `negatives` "auto"
     (given when the task has them), "given" or "closed_world", with
-    `max_negatives` sampled by `seed`; `negation`, `equality`, `thresholds`,
+    `max_negatives` sampled by `seed`; `negation` True (negated literals,
+    their new variables anonymous: `\\+ parent(A,_)`), "bound" (over the
+    clause's variables only), False, or "auto" ("bound" for interpretations,
+    whose facts describe a neighbourhood, where a missing fact is no
+    evidence of a false one; True otherwise); `equality`, `thresholds`,
     `determinate` (added when the best gain is under `determinate_ratio` of
-    the maximum possible), `recursion`; `prune`; `prune_split` > 0 holds out
+    the maximum possible), `recursion`; `backups` alternatives kept while a
+    clause grows, each within `min_alt_frac` of the chosen literal's gain;
+    `max_depth` of a variable (None: any); `max_weak` literals in a row that
+    exclude no negative example; `prune`; `prune_split` > 0 holds out
     that fraction of the examples to prune literals on (as the modal layer
     does, 0.25) and drops clauses whose false-positive rate there exceeds
     `max_fp_rate`; `time_limit` seconds; `progress` bar on a terminal;
     `verbose` 1 or 2 reports the learner's steps on standard error
     (`foilkit.trace`).
 
-    Literals are chosen by FOIL gain. Gains within a bit of the best count as
+    `FOIL.foil6()` sets FOIL 6.4's defaults (docs/foil6.md). Literals are
+    chosen by FOIL gain. Gains within a bit of the best count as
     ties: these go to the literal that separates more examples (its gain
     counted on examples, not bindings), then to more new variables, then to
     positive literals. A recursive literal is admitted, and kept by pruning,
@@ -118,12 +91,16 @@ class FOIL:
         mdl: bool = True,
         negatives: str = "auto",
         max_negatives: int = 20000,
-        negation: bool = True,
+        negation: bool | str = "auto",
         equality: bool = True,
         thresholds: bool = True,
         determinate: bool = True,
         determinate_ratio: float = 0.5,
         recursion: bool = True,
+        backups: int = 20,
+        min_alt_frac: float = 0.8,
+        max_depth: int | None = None,
+        max_weak: int = 3,
         prune: bool = True,
         prune_split: float = 0.0,
         max_fp_rate: float | None = None,
@@ -147,6 +124,10 @@ class FOIL:
         self.determinate = determinate
         self.determinate_ratio = determinate_ratio
         self.recursion = recursion
+        self.backups = backups
+        self.min_alt_frac = min_alt_frac
+        self.max_depth = max_depth
+        self.max_weak = max_weak
         self.prune = prune
         self.prune_split = prune_split
         self.max_fp_rate = max_fp_rate
@@ -154,6 +135,14 @@ class FOIL:
         self.time_limit = time_limit
         self.progress = progress
         self.verbose = verbose
+
+    @classmethod
+    def foil6(cls, **params) -> FOIL:
+        """FOIL with FOIL 6.4's defaults (its `-a 80 -f 80 -g 80 -d 4 -w 3 -t 20 -V 52`),
+        where foilkit has the option; `params` override them."""
+        defaults = dict(min_accuracy=0.8, min_alt_frac=0.8, determinate_ratio=0.8,
+                        max_depth=4, max_weak=3, backups=20, max_vars=52, max_body=None)
+        return cls(**{**defaults, **params})
 
     # -- the covering loop ----------------------------------------------------
 
@@ -179,8 +168,10 @@ class FOIL:
         self._deadline = None if self.time_limit is None else start + self.time_limit
         self.timed_out_ = False
         hidden = 1 if problem.hidden else 0
+        self._negation = ("bound" if problem.hidden else True) if self.negation == "auto" \
+            else self.negation
         self._max_body = self.max_body or task.max_body
-        visible_vars = self.max_vars or task.max_vars or (task.arity + 10)
+        visible_vars = self.max_vars or task.max_vars or (task.arity + 12)
         self._max_vars = max(visible_vars, task.arity) + hidden
         max_clauses = self.max_clauses or task.max_clauses or len(problem.examples)
         grow, test = self._split(problem)
@@ -195,7 +186,7 @@ class FOIL:
         self.seconds_ = time.perf_counter() - start
         return self
 
-    def _learn(self, problem: Problem, grow, test, max_clauses: int) -> list[_Clause]:
+    def _learn(self, problem: Problem, grow, test, max_clauses: int) -> list[Clause]:
         """Cover and prune; for a recursive target, in up to three passes.
 
         FOIL's partial definition (the target's extension that recursive
@@ -207,8 +198,10 @@ class FOIL:
         these can hide the recursion: when it adds tuples and that pass learns
         no recursive clause nor a theory that fits every training example, a
         last pass looks up the positives alone and unextended, as FOIL does.
-        The shortest theory (by encoding length, else by errors and size)
-        wins; ties go to the earlier pass.
+        A theory that fits every training example beats one that does not (the
+        data are then consistent, and errors are not noise); else the shortest
+        (by encoding length, else by errors and size) wins; ties go to the
+        earlier pass.
         """
         positives = problem.examples[problem.is_pos]
         self._known, self._extend_known = positives, True
@@ -238,12 +231,12 @@ class FOIL:
             theory = self._cover_and_prune(problem, grow, test, max_clauses)
             recursive = any(calls_target(c.body, problem.target) for c in theory)
             cost = self._theory_cost(problem, theory, grow)
-            if cost < best[0]:
+            if _exact_first(cost) < _exact_first(best[0]):
                 best = (cost, theory)
         self._trace.theory("chosen", [c.body for c in best[1]], best[0])
         return best[1]
 
-    def _cover_and_prune(self, problem: Problem, grow, test, max_clauses: int) -> list[_Clause]:
+    def _cover_and_prune(self, problem: Problem, grow, test, max_clauses: int) -> list[Clause]:
         clauses = self._cover(problem, grow, test, max_clauses)
         if self.prune and self.mdl and self.prune_split == 0:
             clauses = prune_theory(problem, clauses, grow)
@@ -252,7 +245,7 @@ class FOIL:
             self._trace.theory("after pruning", [c.body for c in clauses], cost)
         return clauses
 
-    def _completion(self, problem: Problem, clauses: list[_Clause], base: np.ndarray):
+    def _completion(self, problem: Problem, clauses: list[Clause], base: np.ndarray):
         """`base` and what `clauses` derive from it, minus the known negatives."""
         queries = problem.universe(_UNIVERSE_LIMIT)
         if queries is None:
@@ -262,7 +255,7 @@ class FOIL:
         negatives = problem.examples[~problem.is_pos]
         return derived[~np.isin(row_keys(derived), row_keys(negatives))]
 
-    def _theory_cost(self, problem: Problem, clauses: list[_Clause], grow) -> tuple:
+    def _theory_cost(self, problem: Problem, clauses: list[Clause], grow) -> tuple:
         """How a theory compares: by encoding length under its own semantics (a recursive
         theory evaluated to its fixpoint), else by errors, then by literals."""
         theory = Theory(
@@ -293,14 +286,14 @@ class FOIL:
     def _cover(self, problem: Problem, grow: np.ndarray, test: np.ndarray, max_clauses: int):
         """Add clauses until the positives are covered or no acceptable clause is left."""
         remaining = problem.is_pos & grow
-        clauses: list[_Clause] = []
+        clauses: list[Clause] = []
         bar = _progress_bar(self.progress and not self.verbose, int(remaining.sum()))
         trace = self._trace
         self._measure = Measure()
         while remaining.any() and len(clauses) < max_clauses and not self._out_of_time():
             active = remaining | (grow & ~problem.is_pos)
             trace.growing(int(remaining.sum()), int((grow & ~problem.is_pos).sum()))
-            clause = self._grow_clause(problem, np.flatnonzero(active))
+            clause = Grower(self, problem, self._measure).grow(np.flatnonzero(active))
             if clause is None:
                 trace.pass_note("no literal gains: covering stops")
                 break
@@ -332,180 +325,16 @@ class FOIL:
         bar.close()
         return clauses
 
-    # -- growing one clause ---------------------------------------------------
-
-    def _grow_clause(self, problem: Problem, active: np.ndarray) -> _Clause | None:
-        """Specialise the most general clause until it covers no negative."""
-        tuples = problem.examples[active]
-        clause = _Clause([], list(problem.head_types), Table.start(tuples),
-                         measure=self._measure.copy())
-        is_pos = problem.is_pos[active]
-        total = len(active)
-        best_state = (len(active), 0, clause.table, 0)  # negatives covered, body length, ...
-        stalled = 0
-        while not self._full(clause) and not self._out_of_time():
-            pos_rows = is_pos[clause.table.origin]
-            p0 = int(pos_rows.sum())
-            n0 = len(pos_rows) - p0
-            if n0 == 0 or p0 == 0:
-                break
-            scored, n_candidates = score_candidates(
-                problem,
-                clause.body,
-                clause.var_types,
-                clause.table,
-                pos_rows,
-                max_vars=self._max_vars,
-                negation=self.negation,
-                equality=self.equality,
-                thresholds=self.thresholds,
-            )
-            best = max(scored, key=lambda s: s.rank, default=None)
-            max_gain = p0 * float(info(p0, n0))
-            if self.determinate and (best is None or best.gain < self.determinate_ratio * max_gain):
-                added = self._add_determinate_literals(problem, clause, scored)
-                if added:
-                    self._trace.added(clause.body, added, None, clause.table, is_pos)
-                    continue
-            chosen = self._choose_literal(problem, clause, scored, is_pos, total, n_candidates)
-            if chosen is None:
-                break
-            self._add_literal(problem, clause, chosen.lit, n_candidates)
-            self._trace.added(clause.body, 1, chosen.gain, clause.table, is_pos)
-            # Literals that multiply bindings without excluding a negative example
-            # are how noise makes FOIL ramble; after a few, go back and stop.
-            negatives = int((covered_examples(clause.table, total) & ~is_pos).sum())
-            if negatives < best_state[0]:
-                best_state = (negatives, len(clause.body), clause.table, len(clause.var_types))
-                stalled = 0
-            else:
-                stalled += 1
-                if stalled >= _PATIENCE:
-                    _, length, clause.table, n_vars = best_state
-                    del clause.body[length:], clause.choices[length:], clause.var_types[n_vars:]
-                    break
-        return clause if clause.body else None
-
-    def _choose_literal(self, problem, clause, scored, is_pos, total, n_candidates):
-        """The literal of highest gain that is allowed: positive gain, affordable, terminating.
-
-        Once the clause is accurate enough to be accepted, a literal that loses
-        positive examples must save more bits on the clause's false positives than
-        it takes to encode, or it only chases noise. The positives it loses are
-        not charged: they stay open for the next clause.
-        """
-        covered = covered_examples(clause.table, total)
-        covered_pos = int((covered & is_pos).sum())
-        n_covered = int(covered.sum())
-        accurate = n_covered and covered_pos >= self.min_accuracy * n_covered
-
-        def errors_bits(pos: int, neg: int) -> float:
-            return mdl.exception_bits(pos + neg, neg, 0, 0)  # the covered examples only
-
-        before = errors_bits(covered_pos, n_covered - covered_pos)
-        floor = math.log2(max(n_candidates, 2)) if self.mdl and accurate else None
-        bits = mdl.clause_bits([*clause.choices, n_candidates])
-        # No literal keeps more positives than the clause covers; C(total, p) peaks at
-        # p = total / 2. When even that many do not pay for the clause, none will.
-        if self.mdl and bits > mdl.explicit_bits(min(covered_pos, total // 2), total):
-            return None
-        ranked = sorted(scored, key=lambda s: s.rank, reverse=True)
-        kept_by: dict[Lit, np.ndarray] = {}
-
-        def kept_of(lit: Lit) -> np.ndarray:
-            """The examples that keep a binding once `lit` joins the clause."""
-            if lit not in kept_by:
-                counts = extension_counts(problem.store, clause.table, lit)
-                kept_by[lit] = np.zeros(total, dtype=bool)
-                kept_by[lit][clause.table.origin[counts > 0]] = True
-            return kept_by[lit]
-
-        near_ties = _near_ties_by_examples(ranked, is_pos, covered_pos, n_covered, kept_of)
-        for s in near_ties:
-            if s.gain <= 0:
-                return None
-            if s.extensions > self.max_tuples:
-                continue
-            kept = kept_of(s.lit)
-            kept_pos = int((kept & is_pos).sum())
-            if floor is not None and kept_pos < covered_pos:
-                kept_neg = int((kept & ~is_pos).sum())
-                if before - errors_bits(kept_pos, kept_neg) <= floor:
-                    return None
-            if self.mdl and bits > mdl.explicit_bits(kept_pos, total):
-                continue
-            if s.lit.key == problem.target and not self._terminates(problem, clause, s.lit):
-                continue
-            return s
-        return None
-
-    def _add_determinate_literals(self, problem, clause: _Clause, scored):
-        """Add every determinate literal: new variables, exactly one extension per positive
-        binding and at most one per negative. They cost no bits (FOIL 6); pruning drops the
-        ones that end up unused. Returns how many were added."""
-        width = clause.table.width
-        present = set()
-        w = len(problem.head_types)
-        for lit in clause.body:
-            present.add(literal_shape(lit, w))
-            w += lit.new_vars(w)
-        added = 0
-        for s in sorted(scored, key=lambda s: _determinate_priority(s, width, problem.target)):
-            if s.lit.is_comparison or s.lit.negated or s.new_vars == 0:
-                continue
-            if clause.table.width + s.new_vars > self._max_vars or self._full(clause):
-                break
-            if not s.determinate:
-                continue
-            shape = literal_shape(s.lit, width)
-            if shape in present:
-                continue
-            present.add(shape)
-            shift = clause.table.width - width
-            lit = Lit(s.lit.pred, tuple(a + shift if a >= width else a for a in s.lit.args))
-            if lit.key == problem.target and not self._terminates(problem, clause, lit):
-                continue
-            table = extend(problem.store, clause.table, lit)
-            if _duplicates_a_column(table, clause.table.width):
-                continue
-            self._add_literal(problem, clause, lit, 0, table)
-            added += 1
-        return added
-
-    def _full(self, clause: _Clause) -> bool:
-        return self._max_body is not None and len(clause.body) >= self._max_body
-
-    def _add_literal(self, problem, clause: _Clause, lit: Lit, n_candidates: int, table=None):
-        width = clause.table.width
-        if lit.key == problem.target and not lit.is_comparison:
-            clause.measure.commit(literal_orders(problem, clause.table, lit))
-        clause.table = extend(problem.store, clause.table, lit) if table is None else table
-        if not lit.is_comparison:
-            sig = next(s for s in problem.signatures if s.key == lit.key)
-            seen = set()
-            for var, tname in zip(lit.args, sig.types, strict=True):
-                if var >= width and var not in seen:
-                    seen.add(var)
-                    clause.var_types.append(tname)
-        clause.body.append(lit)
-        clause.choices.append(n_candidates)
-
-    def _update_partial_definition(self, problem: Problem, clauses: list[_Clause]) -> None:
+    def _update_partial_definition(self, problem: Problem, clauses: list[Clause]) -> None:
         """Extend the partial definition by what the accepted clauses derive."""
         try:
             problem.store.set_rows(problem.target, self._completion(problem, clauses, self._known))
         except FoilkitError:
             problem.store.set_rows(problem.target, self._known)  # too costly to complete
 
-    def _terminates(self, problem: Problem, clause: _Clause, lit: Lit) -> bool:
-        """FOIL's guard on a recursive literal: some argument it takes from the clause must
-        decrease in a well-founded order over the bindings, in a lexicographic measure that
-        every recursive literal of the theory so far decreases too (`foilkit.recursion`)."""
-        return clause.measure.admits(literal_orders(problem, clause.table, lit))
-
     # -- pruning --------------------------------------------------------------
 
-    def _prune_clause(self, problem, clause: _Clause, active: np.ndarray, test: np.ndarray):
+    def _prune_clause(self, problem, clause: Clause, active: np.ndarray, test: np.ndarray):
         """Drop literals, last first, whose removal admits no more negatives; on a held-out
         test split, whose removal does not raise the false-positive rate there."""
         store, examples = problem.store, problem.examples
@@ -569,15 +398,27 @@ class FOIL:
             value = getattr(self, name)
             if value is not None and (not isinstance(value, int) or value < 1):
                 raise TaskError(f"FOIL: {name} must be a positive int or None, not {value!r}")
+        if self.negation not in (True, False, "bound", "auto"):
+            raise TaskError(f"FOIL: negation must be True, False, 'bound' or 'auto', not "
+                            f"{self.negation!r}")
         if not 0 <= self.min_accuracy <= 1:
             raise TaskError(f"FOIL: min_accuracy must be in [0, 1], not {self.min_accuracy!r}")
         if not 0 <= self.prune_split < 1:
             raise TaskError(f"FOIL: prune_split must be in [0, 1), not {self.prune_split!r}")
+        for name in ("max_depth",):
+            value = getattr(self, name)
+            if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                                      or value < 1):
+                raise TaskError(f"FOIL: {name} must be a positive int or None, not {value!r}")
+        for name in ("backups", "max_weak"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise TaskError(f"FOIL: {name} must be an int >= 0, not {value!r}")
         for name in ("max_negatives", "max_tuples"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise TaskError(f"FOIL: {name} must be a positive int, not {value!r}")
-        for name in ("determinate_ratio", "max_fp_rate"):
+        for name in ("determinate_ratio", "max_fp_rate", "min_alt_frac"):
             value = getattr(self, name)
             if value is not None and not 0 <= value <= 1:
                 raise TaskError(f"FOIL: {name} must be in [0, 1], not {value!r}")
@@ -588,45 +429,9 @@ class FOIL:
             raise TaskError(f"FOIL: verbose must be 0, 1 or 2, not {self.verbose!r}")
 
 
-def _near_ties_by_examples(ranked: list[Scored], is_pos: np.ndarray, p0: int, covered: int,
-                           kept_of) -> list[Scored]:
-    """`ranked` with the literals within a bit of the best gain reordered by their gain
-    counted on examples instead of bindings (`p0` of the `covered` examples are
-    positive; `kept_of(lit)` flags the examples left once `lit` joins the clause).
-
-    Tuple-weighted gain rewards a literal that multiplies positive bindings more than
-    negative ones; on a few examples that is often coincidence (how many parents a
-    person happens to have), not separation. A bit is below what the encoding can tell
-    apart, so among such near ties the literal that separates more examples wins.
-    """
-    if not ranked or ranked[0].gain <= 0:
-        return ranked
-    near = 0
-    while (near < min(len(ranked), _NEAR_TIES)
-           and ranked[near].gain >= ranked[0].gain - _NEAR_BITS):
-        near += 1
-    if near < 2:
-        return ranked
-    def example_gain(s: Scored) -> float:
-        kept = kept_of(s.lit)
-        p1 = int((kept & is_pos).sum())
-        return round(float(foil_gain(p1, p0, covered - p0, p1, int(kept.sum()) - p1)), 9)
-
-    head = sorted(ranked[:near], key=lambda s: (example_gain(s), s.rank), reverse=True)
-    return head + ranked[near:]
-
-
-def _determinate_priority(s: Scored, width: int, target: tuple) -> tuple:
-    # Recursive calls and literals on the newest variables first: they lead deeper.
-    return (s.lit.key != target, -s.newest, s.new_vars, s.order)
-
-
-def _duplicates_a_column(table: Table, width: int) -> bool:
-    """Does a column from `width` on repeat an earlier column (a variable we already have)?"""
-    for new in table.cols[width:]:
-        if any(np.array_equal(new, old) for old in table.cols[:width]):
-            return True
-    return False
+def _exact_first(cost: tuple) -> tuple:
+    # Errors are next to last in a theory's cost.
+    return (cost[-2] != 0, *cost)
 
 
 class _NoBar:

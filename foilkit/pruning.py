@@ -21,6 +21,13 @@ from .recursion import Measure, calls_target, measure_after
 from .theory import proves
 
 
+def _errors(covered_by, bodies, is_pos) -> int:
+    try:
+        return int((covered_by(bodies) != is_pos).sum())
+    except FoilkitError:
+        return -1
+
+
 def prune_theory(problem: Problem, clauses: list, grow: np.ndarray) -> list:
     """Remove literals while that shortens the theory's total encoding, then clauses
     that are redundant or do not pay for themselves.
@@ -49,11 +56,17 @@ def prune_theory(problem: Problem, clauses: list, grow: np.ndarray) -> list:
             return math.inf  # a theory too costly to evaluate is never preferred
         fp = int((covered & ~is_pos).sum())
         fn = int((~covered & is_pos).sum())
+        if exact and fp + fn:
+            return math.inf
         ncov = int(covered.sum())
         return mdl.theory_bits(bits, ncov, fp, len(tuples) - ncov, fn)
 
     bodies = [list(c.body) for c in clauses]
     bits = [c.bits for c in clauses]
+    # A theory that fits every training example is kept exact, as FOIL 6 prunes: the
+    # data hold no noise for shorter clauses to absorb. With errors, the encoding decides.
+    exact = False
+    exact = cost(bodies, bits) < math.inf and not _errors(covered_by, bodies, is_pos)
 
     def drop_clauses() -> None:
         # A clause goes when the theory does as well without it, or when it costs

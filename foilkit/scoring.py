@@ -33,6 +33,9 @@ class Scored:
     determinate: bool  # one extension per positive binding, at most one per negative
     newest: int  # the highest existing variable the literal uses
     order: int  # place in the candidate enumeration, the last tie-break
+    # Examples (not bindings) that keep a binding once the literal joins the clause.
+    kept_pos: int = 0
+    kept_neg: int = 0
     # Ties go to more new variables, then to positive literals, then to literals on
     # variables nearer the head (which read more simply), then to the first found.
     # Fixed at creation (the learner sorts by it more than once); computed from the
@@ -51,6 +54,15 @@ def _gains(t, p1, n1, p0: int, n0: int) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         gains = t * (np.log2(p1 / (p1 + n1)) - math.log2(p0 / (p0 + n0)))
     return np.where(p1 > 0, gains, 0.0)
+
+
+def _notional(gains: np.ndarray, t: np.ndarray, new_vars: int) -> np.ndarray:
+    """FOIL 6's gain for a literal with new variables that keeps positive bindings but
+    gains (almost) nothing per binding: a token 0.0009 + 0.0001 per new variable, so
+    that it can still be chosen, for the variables it brings (a train's second car)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        per_binding = np.where(t > 0, gains / np.maximum(t, 1), 0.0)
+    return np.where((t > 0) & (per_binding < 1e-3), 0.0009 + 0.0001 * new_vars, gains)
 
 
 def _newest(lit: Lit, width: int) -> int:
@@ -86,6 +98,31 @@ def _split_stats(counts: np.ndarray, p0: int):
     return (p1, n1, t, det), (p0 - t, n0 - t_neg, p0 - t, t == 0)
 
 
+class _Examples:
+    """Which bindings belong to which example, to count examples kept per candidate.
+
+    The bindings are ordered positives first and by example, so each example's
+    bindings are one run of columns (`starts`), the first `n_pos` runs positive.
+    """
+
+    def __init__(self, origin: np.ndarray, pos_rows: np.ndarray) -> None:
+        self.order = np.lexsort((origin, ~pos_rows))
+        ordered = origin[self.order]
+        first = np.ones(len(ordered), dtype=bool)
+        first[1:] = ordered[1:] != ordered[:-1]
+        self.starts = np.flatnonzero(first)
+        self.n_pos = int(np.count_nonzero(pos_rows[self.order][self.starts]))
+
+    def kept(self, hits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(positive, negative) examples with some hit, per row of a (m, bindings) mask."""
+        if not hits.shape[1]:
+            zero = np.zeros(len(hits), dtype=np.int64)
+            return zero, zero
+        per_example = np.logical_or.reduceat(hits, self.starts, axis=1)
+        pos = np.count_nonzero(per_example[:, : self.n_pos], axis=1)
+        return pos, np.count_nonzero(per_example[:, self.n_pos :], axis=1)
+
+
 def score_candidates(
     problem: Problem,
     body: Sequence[Lit],
@@ -94,19 +131,23 @@ def score_candidates(
     pos_rows: np.ndarray,
     *,
     max_vars: int,
-    negation: bool = True,
+    negation: bool | str = True,
     equality: bool = True,
     thresholds: bool = True,
+    depths: Sequence[int] | None = None,
+    max_depth: int | None = None,
 ) -> tuple[list[Scored], int]:
-    """Every candidate literal scored by FOIL gain, and the size of the candidate space."""
+    """The candidate literals that gain or are determinate, scored by FOIL gain, and the
+    size of the whole candidate space."""
     width = table.width
     p0 = int(pos_rows.sum())
     n0 = len(pos_rows) - p0
     scored: list[Scored] = []
     groups, n = relation_candidates(problem, var_types, body, max_vars=max_vars,
-                                    negation=negation)
+                                    negation=negation, depths=depths, max_depth=max_depth)
     # Positive bindings first, so that each literal's counts split into two views.
-    order = np.argsort(~pos_rows, kind="stable")
+    examples = _Examples(table.origin, pos_rows)
+    order = examples.order
     cols = np.stack(table.cols)[:, order] if width else np.empty((0, len(order)), np.int64)
     for group in groups:
         feeds = group.args[:, list(group.bound)]
@@ -120,21 +161,35 @@ def score_candidates(
                 if not len(picked):
                     continue
                 p1, n1, t, det = (a[picked] for a in stats)
+                gains = _gains(t, p1, n1, p0, n0)
+                if sign == 0 and new_vars:
+                    gains = _notional(gains, t, new_vars)
+                # A literal without gain is never chosen, unless it is determinate.
+                useful = (gains > 0) | det
+                if not useful.all():
+                    picked, p1, n1, t, det, gains = (
+                        a[useful] for a in (picked, p1, n1, t, det, gains))
+                    if not len(picked):
+                        continue
                 negated = sign == 1
+                rows_kept = counts[picked]
+                kept_pos, kept_neg = examples.kept(rows_kept == 0 if negated else rows_kept > 0)
                 lits = group.negations if negated else group.literals
                 added = 0 if negated else new_vars
-                gains = _gains(t, p1, n1, p0, n0).tolist()
+                gains = gains.tolist()
                 # Many candidates share a gain (often 0): round each value once.
                 rounded = {g: round(g, 9) for g in set(gains)}
                 scored += [
                     Scored(lits[i], gain, added, ext, d, newest[i], place,
-                           (rounded[gain], added, not negated, -newest[i], -place))
-                    for i, gain, ext, d, place in zip(
+                           kp, kn, (rounded[gain], added, not negated, -newest[i], -place))
+                    for i, gain, ext, d, place, kp, kn in zip(
                         (picked + rows.start).tolist(),
                         gains,
                         (p1 + n1).tolist(),
                         det.tolist(),
                         (places[picked] + group.offset).tolist(),
+                        kept_pos.tolist(),
+                        kept_neg.tolist(),
                         strict=True,
                     )
                 ]
@@ -150,34 +205,40 @@ def score_candidates(
                 if len(gains):
                     j = int(np.argmax(gains))
                     singles.append(Lit(op, (var,), const=short_cut(lows[j], highs[j])))
-    paired = _equality_stats(singles, cols, p0, n0)
+    paired = _equality_stats(singles, cols, p0, n0, examples)
     for lit in singles:
         stats = paired.get((lit.pred, lit.args)) if lit.const is None else None
         if stats is None:
             counts = extension_counts(problem.store, table, lit)[None, :]
             p1, n1, t, _ = _stats(counts, pos_rows)
-            stats = (float(_gains(t, p1, n1, p0, n0)[0]), int(p1[0] + n1[0]))
-        scored.append(Scored(lit, stats[0], 0, stats[1], False, _newest(lit, width), n))
+            kept_pos, kept_neg = examples.kept(counts[:, order] > 0)
+            stats = (float(_gains(t, p1, n1, p0, n0)[0]), int(p1[0] + n1[0]), int(kept_pos[0]),
+                     int(kept_neg[0]))
+        scored.append(Scored(lit, stats[0], 0, stats[1], False, _newest(lit, width), n,
+                             stats[2], stats[3]))
         n += 1
     return scored, space
 
 
-def _equality_stats(singles: Sequence[Lit], cols: np.ndarray, p0: int, n0: int) -> dict:
-    """(gain, extensions) of every `X = Y` and `X \\= Y` among `singles`, from one
-    comparison matrix over `cols` (positive bindings first): `\\=` is the
+def _equality_stats(singles: Sequence[Lit], cols: np.ndarray, p0: int, n0: int,
+                    examples: _Examples) -> dict:
+    """(gain, extensions, examples kept) of every `X = Y` and `X \\= Y` among `singles`,
+    from one comparison matrix over `cols` (positive bindings first): `\\=` is the
     negation of `=`."""
     pairs = list(dict.fromkeys(
         lit.args for lit in singles
         if lit.pred in ("=", "\\=") and lit.const is None and len(lit.args) == 2
     ))
-    out: dict[tuple, tuple[float, int]] = {}
+    out: dict[tuple, tuple[float, int, int, int]] = {}
     step = max(1, _BATCH_CELLS // max(cols.shape[1], 1))
     for lo in range(0, len(pairs), step):
         part = np.array(pairs[lo : lo + step], dtype=np.int64)
         equal = cols[part[:, 0]] == cols[part[:, 1]]
-        for op, (p1, n1, t, _) in zip(("=", "\\="), _split_stats(equal, p0), strict=True):
+        for op, (p1, n1, t, _), hits in zip(("=", "\\="), _split_stats(equal, p0),
+                                            (equal, ~equal), strict=True):
             gains = _gains(t, p1, n1, p0, n0).tolist()
             extensions = (p1 + n1).tolist()
+            kept_pos, kept_neg = examples.kept(hits)
             for j, args in enumerate(pairs[lo : lo + step]):
-                out[(op, args)] = (gains[j], extensions[j])
+                out[(op, args)] = (gains[j], extensions[j], int(kept_pos[j]), int(kept_neg[j]))
     return out

@@ -70,14 +70,22 @@ def clause_from_lits(target: str, arity: int, hidden: bool, body: Sequence[Lit])
     skip = 1 if hidden else 0
     head = Atom(target, tuple(term(i) for i in range(skip, skip + arity)))
     literals = []
+    width = skip + arity
     for lit in body:
         if lit.is_comparison:
             right = value_term(lit.const) if lit.const is not None else term(lit.args[1])
             atom = Atom(lit.pred, (term(lit.args[0]), right))
         else:
-            atom = Atom(lit.pred, tuple(term(i) for i in lit.args[skip:]))
+            # A negated literal's new variables are anonymous: `\+ parent(A,_)`.
+            atom = Atom(lit.pred, tuple(
+                _ANONYMOUS if lit.negated and i >= width else term(i) for i in lit.args[skip:]
+            ))
         literals.append(Literal(atom, lit.negated))
+        width += lit.new_vars(width)
     return Clause(head, tuple(literals))
+
+
+_ANONYMOUS = Var("_")
 
 
 def _compile(clause: Clause, hidden: bool) -> list[Lit]:

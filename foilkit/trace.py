@@ -77,6 +77,14 @@ class Trace:
             self._say(2, f"  {self._literal(body, i)}  ({why})")
         self._say(2, f"    covers {pos}+ {neg}-")
 
+    def recover(self, body: Sequence[Lit]) -> None:
+        """Growing restarts from a backup: this body, its last literal the alternative."""
+        self._say(1, f"clause {self._clauses} cannot be completed; back up to "
+                     f"{self._clause(body)}")
+
+    def saved(self, body: Sequence[Lit]) -> None:
+        self._say(1, f"clause {self._clauses} replaced by the saved clause {self._clause(body)}")
+
     def clause(self, body: Sequence[Lit], new: int, false: int, verdict: str) -> None:
         self._say(1, f"clause {self._clauses} {verdict}: {self._clause(body)}  "
                      f"(covers {new} open positives, {false} negatives)")

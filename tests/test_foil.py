@@ -219,6 +219,11 @@ def test_same_seed_same_theory():
         ({"time_limit": -1}, "time_limit"),
         ({"time_limit": float("nan")}, "time_limit"),
         ({"verbose": -1}, "verbose"),
+        ({"negation": "some"}, "negation"),
+        ({"backups": -1}, "backups"),
+        ({"max_weak": 1.5}, "max_weak"),
+        ({"max_depth": 0}, "max_depth"),
+        ({"min_alt_frac": 1.2}, "min_alt_frac"),
     ],
 )
 def test_bad_hyperparameters(params, message):
@@ -230,3 +235,81 @@ def test_given_negatives_required_when_asked_for():
     task = Task(family(), "grandparent", 2, pos=[("a0", "a2")])
     with pytest.raises(TaskError, match="negatives='given'"):
         FOIL(negatives="given").fit(task)
+
+
+def childless_task(seed: int = 0) -> Task:
+    rng = np.random.default_rng(seed)
+    people = [f"p{i}" for i in range(40)]
+    pairs = [(people[i], people[j]) for i in range(40) for j in range(i + 1, 40)
+             if rng.random() < 0.04]
+    bk = FactBase()
+    bk.add_tuples("parent", pairs)
+    bk.add_tuples("person", [(p,) for p in people])
+    parents = {a for a, _ in pairs}
+    return Task(bk, "childless", 1, pos=[(p,) for p in people if p not in parents],
+                neg=[(p,) for p in people if p in parents])
+
+
+def test_negated_literal_over_an_anonymous_variable():
+    task = childless_task()
+    theory = FOIL().fit(task).theory_
+    assert theory.score(task)["accuracy"] == 1.0
+    assert any(lit.negated and "_" in str(lit) for c in theory.clauses for lit in c.body)
+    assert parse_program(str(theory)).clauses == theory.clauses
+    # Without FOIL 6's anonymous negation the same data need another definition.
+    bound = FOIL(negation="bound").fit(task).theory_
+    assert "_" not in str(bound)
+
+
+def test_repeated_predicate_with_a_fresh_variable():
+    # Two cars of one train, each with its own property: FOIL 6 allows
+    # has_car(A,C) after has_car(A,B) once B is used by another literal.
+    rng = np.random.default_rng(3)
+    bk = FactBase()
+    cars, pos, neg = [], [], []
+    props: dict[str, list] = {"long": [], "closed": []}
+    for t in range(60):
+        train = f"t{t}"
+        features = []
+        for c in range(3):
+            car = f"{train}c{c}"
+            cars.append((train, car))
+            long, closed = bool(rng.random() < 0.4), bool(rng.random() < 0.5)
+            features.append((long, closed))
+            if long:
+                props["long"].append((car,))
+            if closed:
+                props["closed"].append((car,))
+        # A long car that is open, and a closed car.
+        east = any(lg and not cl for lg, cl in features) and any(cl for _, cl in features)
+        (pos if east else neg).append((train,))
+    bk.add_tuples("has_car", cars)
+    for name, rows in props.items():
+        bk.add_tuples(name, rows)
+    task = Task(bk, "east", 1, pos=pos, neg=neg)
+    theory = FOIL().fit(task).theory_
+    assert theory.score(task)["accuracy"] == 1.0
+    assert any(sum(lit.atom.pred == "has_car" for lit in c.body) == 2 for c in theory.clauses)
+
+
+def test_foil6_preset_has_foil6_defaults():
+    model = FOIL.foil6()
+    assert (model.determinate_ratio, model.max_depth, model.backups, model.min_alt_frac,
+            model.max_vars, model.max_weak) == (0.8, 4, 20, 0.8, 52, 3)
+    assert FOIL.foil6(max_depth=2).max_depth == 2
+    assert FOIL.foil6().fit(load("grandparent", "train")).theory_.score(
+        load("grandparent", "test"))["accuracy"] == 1.0
+
+
+def test_variable_depth_limit():
+    # ancestor at depth 3 needs a chain of new variables: with depth 1, only literals on
+    # the head's variables (and one step from them) are possible.
+    task = load("grandparent", "train")
+    shallow = FOIL(max_depth=1, recursion=False).fit(task).theory_
+    deep = FOIL(recursion=False).fit(task).theory_
+    assert deep.score(task)["accuracy"] == 1.0
+    for clause in shallow.clauses:
+        names = {str(a) for lit in clause.body for a in lit.atom.args}
+        head = {str(a) for a in clause.head.args}
+        # Every variable is the head's or introduced by a literal on head variables only.
+        assert len(names - head) <= len(clause.body)

@@ -159,17 +159,39 @@ def reference_literals(problem, var_types, body, max_vars, negation=True):
             recursive = sig.key == problem.target
             if recursive and args == head:
                 continue
-            same = [b.args for b in body if b.key == sig.key and not b.is_comparison]
-            implied = any(
-                all(a >= width or a == b for a, b in zip(args, other, strict=True))
-                for other, lit in zip(same, [b for b in body if b.key == sig.key], strict=True)
-                if not lit.negated
-            )
-            if not implied:
+            def repeats(lit_args, other):
+                return all(a == b if b is not None else a >= width
+                           for a, b in zip(lit_args, other, strict=True))
+
+            private = private_args(body, len(problem.head_types))
+            same = [private[i] for i, b in enumerate(body) if b.key == sig.key]
+            signs = [b.negated for b in body if b.key == sig.key]
+            if not any(repeats(args, o) for o, neg in zip(same, signs, strict=True) if not neg):
                 yield Lit(sig.name, args)
-            negs = {b.args for b in body if b.key == sig.key and b.negated}
-            if negation and new == 0 and not recursive and args not in negs:
+            if negation and not recursive and not any(
+                repeats(args, o) for o, neg in zip(same, signs, strict=True) if neg
+            ):
                 yield Lit(sig.name, args, negated=True)
+
+
+def private_args(body, width):
+    """Each body literal's arguments, None where nothing else reads the variable: one the
+    literal introduces that no later literal uses, or any new one of a negated literal."""
+    widths = []
+    for lit in body:
+        widths.append(width)
+        if not lit.negated:
+            width += len({a for a in lit.args if a >= width})
+    out = []
+    for j, lit in enumerate(body):
+        row = []
+        for a in lit.args:
+            read_later = any(a < widths[k] and a in body[k].args for k in range(j + 1, len(body)))
+            introduced = a >= widths[j]
+            row.append(None if introduced and lit.args.count(a) == 1
+                       and (lit.negated or not read_later) else a)
+        out.append(tuple(row))
+    return out
 
 
 def reference_scores(problem, table, pos_rows, lits):
@@ -182,6 +204,9 @@ def reference_scores(problem, table, pos_rows, lits):
         p1, n1 = int(counts[pos_rows].sum()), int(counts[~pos_rows].sum())
         t = int(np.count_nonzero(counts[pos_rows]))
         gain = t * (math.log2(p1 / (p1 + n1)) - math.log2(p0 / (p0 + n0))) if p1 else 0.0
+        new = lit.new_vars(table.width) if not lit.is_comparison else 0
+        if new and t and gain / t < 1e-3:
+            gain = 0.0009 + 0.0001 * new  # FOIL 6's token gain for new variables
         det = bool(np.all(counts[pos_rows] == 1) and np.all(counts[~pos_rows] <= 1))
         out.append((round(gain, 9), p1 + n1, det))
     return out
@@ -238,10 +263,13 @@ def test_grouped_candidates_and_scores_match_the_reference(which):
         scored, space = score_candidates(problem, body, var_types, table, pos_rows,
                                          max_vars=max_vars, thresholds=False)
         relational = sorted((s for s in scored if not s.lit.is_comparison), key=lambda s: s.order)
-        assert [s.lit for s in relational] == expected
-        assert [s.order for s in relational] == list(range(len(expected)))
+        # Scoring keeps the candidates that gain or are determinate, in enumeration order.
+        reference = reference_scores(problem, table, pos_rows, expected)
+        useful = [i for i, (gain, _, det) in enumerate(reference) if gain > 0 or det]
+        assert [s.lit for s in relational] == [expected[i] for i in useful]
+        assert [s.order for s in relational] == useful
         got = [(round(s.gain, 9), s.extensions, s.determinate) for s in relational]
-        assert got == reference_scores(problem, table, pos_rows, expected)
+        assert got == [reference[i] for i in useful]
         comparisons = [s for s in scored if s.lit.is_comparison]
         assert [(round(s.gain, 9), s.extensions) for s in comparisons] == [
             r[:2] for r in reference_scores(problem, table, pos_rows, [s.lit for s in comparisons])
@@ -254,7 +282,8 @@ def test_grouped_candidates_and_scores_match_the_reference(which):
                               -s.order)
         assert space >= len(scored)
         # Grow the clause by a random positive literal that keeps both labels.
-        options = [s.lit for s in relational if not s.lit.negated and 0 < s.extensions < 5000]
+        options = [lit for lit, (_, ext, _) in zip(expected, reference, strict=True)
+                   if not lit.negated and 0 < ext < 5000]
         for k in rng.permutation(len(options)).tolist():
             grown = extend(store, table, options[k])
             labels = problem.is_pos[grown.origin]

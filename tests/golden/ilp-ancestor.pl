@@ -1,3 +1,3 @@
-ancestor(A,B) :- parent(C,B), ancestor(A,C).
+ancestor(A,B) :- parent(A,C), ancestor(C,B).
 ancestor(A,B) :- parent(A,B).
 % ancestor/2: training accuracy 1.0000

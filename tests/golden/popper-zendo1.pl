@@ -1,2 +1,2 @@
-zendo(A) :- piece(A,B), contact(B,C), size(C,D), red(B).
-% zendo/1: training accuracy 0.9750
+zendo(A) :- piece(A,B), contact(B,C), size(C,D), red(B), \+ medium(D).
+% zendo/1: training accuracy 1.0000

@@ -77,6 +77,26 @@ class _Texts:
         self.parts: list[bytes] = []
         self.size = 0
         self.buffer = np.empty(0, dtype=np.uint8)
+        self._padded: np.ndarray | None = None
+        self._padded_size = -1
+
+    def padded(self) -> np.ndarray | None:
+        """Each text as a row of NUL-padded bytes (rows of ids without text are
+        empty), or None when some text is long or holds a NUL."""
+        if self._padded is not None and self._padded_size == self.size:
+            return self._padded
+        width = int(self.length.max()) if len(self.length) else 0
+        if width > _PADDED_MAX or b"\0" in self.buffer.tobytes():
+            return None
+        padded = np.zeros((len(self.length), width), dtype=np.uint8)
+        have = np.flatnonzero(self.length)
+        lengths = self.length[have]
+        rows = np.repeat(have, lengths)
+        ends = np.cumsum(lengths)
+        cols = np.arange(int(ends[-1]) if len(ends) else 0) - np.repeat(ends - lengths, lengths)
+        padded[rows, cols] = self.buffer[np.repeat(self.start[have], lengths) + cols]
+        self._padded, self._padded_size = padded, self.size
+        return padded
 
     def add(self, ids: np.ndarray) -> None:
         """Render the constants of `ids` that have no text yet."""
@@ -136,10 +156,34 @@ def write_rows(
     return total
 
 
+#: Texts up to this many bytes are also kept padded with NULs to one width, for `_format`.
+_PADDED_MAX = 24
+
+
 def _format(texts: _Texts, rows: np.ndarray, literals: list[str]) -> bytes:
-    """One chunk of rows as bytes: literal, cell, literal, ..., cell, literal per row."""
+    """One chunk of rows as bytes: literal, cell, literal, ..., cell, literal per row.
+
+    Short texts (the usual case) are copied as fixed-width byte blocks, NUL-padded,
+    and the padding dropped by one mask: byte arrays, not an index per byte.
+    """
     n, arity = rows.shape
     texts.add(rows.reshape(-1))
+    padded = texts.padded()
+    if padded is None or any("\0" in s for s in literals):
+        return _format_gather(texts, rows, literals)
+    blocks = []
+    for c, lit in enumerate(literals):
+        if lit:
+            block = np.frombuffer(lit.encode(), dtype=np.uint8)
+            blocks.append(np.broadcast_to(block, (n, len(block))))
+        if c < arity:
+            blocks.append(padded[rows[:, c]])
+    out = np.concatenate(blocks, axis=1)
+    return out[out != 0].tobytes()
+
+
+def _format_gather(texts: _Texts, rows: np.ndarray, literals: list[str]) -> bytes:
+    n, arity = rows.shape
     lit = [s.encode() for s in literals]
     # The literals sit after the constants' texts in one source buffer.
     base = texts.size

@@ -123,22 +123,29 @@ def _query_atom(text: str, dialect: str) -> Atom:
     return atom
 
 
-def _matching(facts: FactBase, atom: Atom) -> np.ndarray:
-    rows = facts.relation(atom.pred, atom.arity)
-    mask = np.ones(len(rows), dtype=bool)
-    first: dict[Var, int] = {}
+def _matching(facts: FactBase, atom: Atom):
+    """The facts of `atom`'s predicate that match it, chunk by chunk."""
+    consts, same, first = [], [], {}
     for pos, arg in enumerate(atom.args):
         if isinstance(arg, Const):
             ident = facts.symbols.lookup(arg.value)
             if ident is None:
-                return rows[:0]
-            mask &= rows[:, pos] == ident
+                return
+            consts.append((pos, ident))
         elif arg.name != "_":
             if arg in first:
-                mask &= rows[:, pos] == rows[:, first[arg]]
+                same.append((first[arg], pos))
             else:
                 first[arg] = pos
-    return rows[mask]
+    for rows in facts.row_chunks(atom.pred, atom.arity):
+        if consts or same:
+            mask = np.ones(len(rows), dtype=bool)
+            for pos, ident in consts:
+                mask &= rows[:, pos] == ident
+            for a, b in same:
+                mask &= rows[:, a] == rows[:, b]
+            rows = rows[mask]
+        yield rows
 
 
 def run(args: argparse.Namespace) -> int:
@@ -176,11 +183,10 @@ def run(args: argparse.Namespace) -> int:
                 f"foilkit datalog: no predicate {query.pred}/{query.arity} in {args.file}",
                 file=sys.stderr,
             )
-        rows = _matching(result, query)
         keys = [(query.pred, query.arity)]
 
         def chunks(key: Key):
-            yield rows
+            return _matching(result, query)
 
     else:
         # Ground facts went into `facts`; every clause left in the program is a rule.
@@ -192,7 +198,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.count:
         for key in keys:
-            n = len(rows) if query is not None else result.count(*key)
+            n = sum(map(len, chunks(key))) if query is not None else result.count(*key)
             print(n if query is not None else f"{key[0]}/{key[1]} {n}")
         return 0
     values = result.symbols._values

@@ -13,6 +13,9 @@ the peak resident memory of the process (VmHWM) minus its resident memory
 just before the load ("beyond the data": for DuckDB the data is on disk, so its
 reads count against us too). Out: `to_pandas` / `to_arrow` of the loaded
 relation, against iterating `FactBase.query()` over it (one dict per row).
+A rule applied where the data lives: DuckDB running the SQL of a learned
+two-step rule, against foilkit's Datalog engine deriving the same facts
+("rows" is then the number of derived facts).
 Rows are random pairs over 100,000 nodes (seed `--seed`); medians over
 repeats. The script writes bench/results/tables.md.
 """
@@ -45,7 +48,11 @@ CASES = {
     "to_pandas": "FactBase.to_pandas of the loaded relation (from a pandas frame)",
     "to_arrow": "FactBase.to_arrow of the loaded relation (from a pandas frame)",
     "query": "list(FactBase.query(edge(X,Y))) over the loaded relation: one dict per row",
+    "sql": "the rule two(A,B) :- edge(A,C), edge(C,B). as Theory.to_sql, counted by DuckDB "
+    "over the DuckDB file",
+    "evaluate": "the same rule by foilkit.evaluate over the loaded relation (Datalog engine)",
 }
+RULE = "two(A,B) :- edge(A,C), edge(C,B)."
 
 
 def data(rows: int, seed: int) -> np.ndarray:
@@ -66,13 +73,13 @@ def _status_mb(field: str) -> float:
 def child(case: str, folder: str, rows: int, seed: int) -> None:
     """Runs in the fresh process: make the data ready, then measure one step."""
     import foilkit
-    from foilkit import FactBase
+    from foilkit import FactBase, Theory
     from foilkit.parser import read_facts
     from foilkit.terms import Atom, Var
 
     folder = Path(folder)
     source = None
-    if case == "duckdb":
+    if case in ("duckdb", "sql"):
         import duckdb
 
         source = duckdb.connect(str(folder / "edge.duckdb"), read_only=True)
@@ -80,7 +87,7 @@ def child(case: str, folder: str, rows: int, seed: int) -> None:
         import sqlite3
 
         source = sqlite3.connect(folder / "edge.sqlite")
-    elif case in ("pandas", "to_pandas", "to_arrow", "query"):
+    elif case in ("pandas", "to_pandas", "to_arrow", "query", "evaluate"):
         import pandas as pd
 
         source = pd.DataFrame(data(rows, seed), columns=["a", "b"])
@@ -90,9 +97,15 @@ def child(case: str, folder: str, rows: int, seed: int) -> None:
         source = pl.from_numpy(data(rows, seed), schema=["a", "b"])
     import pyarrow  # noqa: F401  (imported before the clock starts, as every case needs it)
 
-    if case in ("to_pandas", "to_arrow", "query"):
+    if case in ("to_pandas", "to_arrow", "query", "evaluate"):
         source = FactBase.from_dataframe("edge", source)
         len(source)
+    if case == "sql":
+        # The tables' columns are all to_sql needs of the background: no facts are read.
+        schema = FactBase()
+        schema.declare("edge", 2)
+        schema.columns[("edge", 2)] = ("a", "b")
+        sql = Theory.from_text(RULE).to_sql("duckdb", background=schema)
     with open("/proc/self/clear_refs", "w") as fh:
         fh.write("5")  # resets VmHWM to the current RSS: the peak below is this step's
     before_mb, cpu0 = _status_mb("VmRSS"), time.process_time()
@@ -109,8 +122,12 @@ def child(case: str, folder: str, rows: int, seed: int) -> None:
         count = len(source.to_pandas("edge", 2))
     elif case == "to_arrow":
         count = source.to_arrow("edge", 2).num_rows
-    else:
+    elif case == "query":
         count = len(list(source.query(Atom("edge", (Var("X"), Var("Y"))))))
+    elif case == "sql":
+        count = source.execute(f"SELECT count(*) FROM ({sql})").fetchone()[0]
+    else:
+        count = foilkit.evaluate(RULE, source).count("two", 2)
     cpu = time.process_time() - cpu0
     peak = _status_mb("VmHWM")
     print(json.dumps({"cpu": cpu, "beyond_mb": peak - before_mb, "peak_mb": peak,

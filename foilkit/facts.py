@@ -43,6 +43,10 @@ class SymbolTable:
         self._values: list[Value] = []
         self._numeric: np.ndarray | None = None
         self._ranks: np.ndarray | None = None
+        #: For `intern_array`: id by value for small non-negative ints, up to date for
+        #: `_values[:_int_mapped]`.
+        self._int_ids_table = np.empty(0, dtype=np.int64)
+        self._int_mapped = 0
         # For `decode`: per id its kind, its value as int64 (ints only) and as an object.
         self._kinds = np.empty(0, dtype=np.int8)
         self._ints = np.empty(0, dtype=np.int64)
@@ -112,9 +116,17 @@ class SymbolTable:
         """
         values = np.asarray(values)
         unique, inverse = _unique_inverse(values.reshape(-1))
-        if unique.dtype.kind in "iu" and not self._values:
-            self._values.extend(unique.tolist())
-            mapped = np.arange(len(unique), dtype=np.int64)
+        table = None
+        if unique.dtype.kind in "iu" and len(unique) and unique[0] >= 0:
+            table = self._int_table(int(unique[-1]))
+        if table is not None:
+            mapped = table[unique]
+            fresh = np.flatnonzero(mapped < 0)
+            if len(fresh):
+                start = len(self._values)
+                self._values.extend(unique[fresh].tolist())
+                mapped[fresh] = table[unique[fresh]] = np.arange(start, len(self._values))
+                self._int_mapped = len(self._values)
         elif unique.dtype.kind in "iu":
             ids = self._ids
             numbers = unique.tolist()
@@ -128,6 +140,27 @@ class SymbolTable:
         else:
             mapped = self.intern_many(unique.tolist())
         return mapped[inverse].reshape(values.shape)
+
+    def _int_table(self, top: int) -> np.ndarray | None:
+        """Id of every non-negative int up to `top` (-1 where absent), caught up with
+        every value interned so far; None when `top` is too large for such a table."""
+        if top >= _INT_TABLE_MAX or top > 8 * (len(self._values) + (1 << 20)):
+            return None
+        table = self._int_ids_table
+        if len(table) <= top:
+            grown = np.full(min(_INT_TABLE_MAX, max(top + 1, 2 * len(table))), -1, np.int64)
+            grown[: len(table)] = table
+            self._int_ids_table = table = grown
+            # Values above the old size were not entered: look at every value again.
+            self._int_mapped = 0
+        start = self._int_mapped
+        if start < len(self._values):
+            size = len(table)
+            for i, v in enumerate(self._values[start:], start):
+                if v.__class__ is int and 0 <= v < size:
+                    table[v] = i
+            self._int_mapped = len(self._values)
+        return table
 
     def lookup(self, value: Value) -> int | None:
         """The id of `value`, or None when it was never interned."""
@@ -221,6 +254,8 @@ class SymbolTable:
         return self._ranks
 
 
+#: Largest int table of `SymbolTable.intern_array` (8 bytes per possible value).
+_INT_TABLE_MAX = 1 << 24
 _INT, _FLOAT, _OTHER = 0, 1, 2
 _INT64 = (-(1 << 63), (1 << 63) - 1)
 

@@ -302,6 +302,61 @@ def _lines(block: str, dialect: Dialect) -> list[tuple[str, list[str]]]:
         raise FastPathMiss(str(err)) from err
 
 
+_TIGHT_HEAD = re.compile(r"[a-z][a-zA-Z0-9_]*\(")
+#: Digits of the widest number the tight integer path reads (below 2**63).
+_TIGHT_DIGITS = 18
+
+
+def tight_integers(block: str) -> tuple[str, np.ndarray] | None:
+    """(predicate, rows) when every line of `block` is `name(N1,...,Nk).` with one
+    bare name and unsigned integers, written tightly (the shape of big generated
+    fact files), else None. No Python code runs per line or per number: the
+    block is checked by counts of its separators and parsed by numpy.
+
+        >>> name, rows = tight_integers("e(1,2).\\ne(3,40).\\n")
+        >>> name, rows.tolist()
+        ('e', [[1, 2], [3, 40]])
+        >>> tight_integers("e(1,2).\\ne(3).\\n") is None
+        True
+    """
+    head = _TIGHT_HEAD.match(block)
+    if head is None:
+        return None
+    prefix = head.group()
+    if not block.endswith("\n"):
+        block += "\n"
+    lines = block.count("\n")
+    if (
+        block.count(prefix) != lines
+        or block.count("\n" + prefix) != lines - 1
+        or block.count(").\n") != lines
+    ):
+        return None
+    body = block.replace(prefix, "").replace(").\n", "\n")
+    if not body.isascii():
+        return None
+    raw = body.encode()
+    if raw.translate(None, b"0123456789,\n") or b",," in raw or b",\n" in raw:
+        return None
+    if raw.startswith(b",") or b"\n," in raw or b"\n\n" in raw:
+        return None
+    buf = np.frombuffer(raw, dtype=np.uint8)
+    # Digits are the bytes from 48 up: the rest are the separators, in order.
+    separators = np.flatnonzero(buf < 48)
+    if int(np.diff(separators, prepend=-1).max()) > _TIGHT_DIGITS + 1:
+        return None
+    is_end = buf[separators] == 10
+    ends = np.flatnonzero(is_end)
+    arity = int(ends[0]) + 1
+    # Line i ends at separator i * arity + arity - 1 exactly when each has arity - 1 commas.
+    if len(separators) != lines * arity or not is_end[arity - 1 :: arity].all():
+        return None
+    numbers = np.fromstring(body.replace("\n", ","), dtype=np.int64, sep=",")
+    if len(numbers) != lines * arity:
+        return None
+    return prefix[:-1], numbers.reshape(lines, arity)
+
+
 def load_block(block: str, dialect: Dialect, facts: FactBase, *, uniform: bool) -> bool:
     """Add the facts of a block of clean lines to `facts`.
 
@@ -309,6 +364,11 @@ def load_block(block: str, dialect: Dialect, facts: FactBase, *, uniform: bool) 
     is returned for any other block); without, any clean lines are.
     """
     if uniform:
+        tight = tight_integers(block) if dialect.name == "prolog" else None
+        if tight is not None:
+            name, numbers = tight
+            facts.add_rows((name, numbers.shape[1]), facts.symbols.intern_array(numbers))
+            return True
         shape = uniform_columns(block, dialect)
         if shape is None:
             return False

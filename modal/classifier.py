@@ -102,21 +102,34 @@ class FactPatterns:
 
     def __init__(self, facts: Sequence[object]) -> None:
         self.facts = facts
-        index: dict[object, int] = {}
+        self._index: dict[object, int] = {}
+        self.patterns: list[tuple[Fact, ...]] = []
+        self.row = np.zeros(0, dtype=np.int64)
+        self.first_row = np.zeros(0, dtype=np.int64)
+        self._add(facts, 0)
+
+    def extend(self, facts: Sequence[object]) -> None:
+        """Add the fact sets of more rows (an online learner's new examples)."""
+        self.facts = [*self.facts, *facts]
+        self._add(facts, len(self.row))
+
+    def _add(self, facts: Sequence[object], offset: int) -> None:
+        index, patterns = self._index, self.patterns
+        known = len(patterns)
         rows = np.empty(len(facts), dtype=np.int64)
-        patterns: list[tuple[Fact, ...]] = []
         for i, f in enumerate(facts):
-            key = _fact_key(f, i)
+            key = _fact_key(f, offset + i)
             p = index.get(key)
             if p is None:
                 p = index[key] = len(patterns)
                 atoms = key if isinstance(key, frozenset) else f
-                patterns.append(tuple(sorted({_ground(a, i) for a in atoms}, key=repr)))
+                patterns.append(tuple(sorted({_ground(a, offset + i) for a in atoms}, key=repr)))
             rows[i] = p
-        self.row = rows
-        self.patterns = patterns
+        self.row = np.concatenate([self.row, rows])
         # Patterns are numbered in order of first appearance, so unique ids are 0..P-1.
-        self.first_row = np.unique(rows, return_index=True)[1].astype(np.int64)
+        new = np.unique(rows, return_index=True)
+        fresh = new[0] >= known
+        self.first_row = np.concatenate([self.first_row, offset + new[1][fresh]])
 
     def background(
         self, example_patterns: np.ndarray, predicates: Iterable[tuple[str, int]] = ()
@@ -347,6 +360,18 @@ class ModeClassifier:
         Rows of mode -1 (noise) take no part. `focus` is the modeled object,
         the head's argument of every clause.
         """
+        X, patterns, modes, classes = self._prepare(X, facts, modes, focus, feature_names)
+        self.classes_ = classes
+        pairs = [(int(a), int(b)) for i, a in enumerate(classes) for b in classes[i + 1:]]
+        bar = _bar(self.progress, len(pairs))
+        self.pairs_ = []
+        for a, b in pairs:
+            self.pairs_.append(self._fit_pair(X, patterns, modes, a, b))
+            bar.update(1)
+        bar.close()
+        return self
+
+    def _prepare(self, X, facts, modes, focus, feature_names):
         self._check_params()
         X = as_state_matrix(X, "X")
         modes = np.asarray(modes)
@@ -359,36 +384,35 @@ class ModeClassifier:
         classes = np.unique(modes[modes >= 0])
         if classes.size == 0:
             raise ModalError("no example has a mode: nothing to classify")
-        self.classes_ = classes
         self.focus_ = focus
         self.n_features_in_ = X.shape[1]
         self.feature_names_ = _names(feature_names, X.shape[1])
-        pairs = [(int(a), int(b)) for i, a in enumerate(classes) for b in classes[i + 1:]]
-        bar = _bar(self.progress, len(pairs))
-        self.pairs_ = []
-        for a, b in pairs:
-            self.pairs_.append(self._fit_pair(X, patterns, modes, a, b))
-            bar.update(1)
-        bar.close()
-        return self
+        return X, patterns, modes, classes
 
     def _fit_pair(self, X, patterns: FactPatterns, modes, a: int, b: int) -> PairRule:
-        from foilkit import FOIL, Task
-
         count_a, count_b = int((modes == a).sum()), int((modes == b).sum())
         positive, negative = (a, b) if count_a <= count_b else (b, a)
         rows = np.flatnonzero((modes == a) | (modes == b))
         is_pos = modes[rows] == positive
-        example_patterns = patterns.row[rows]
+        clauses = self._foil(patterns, rows, is_pos, positive, negative)
+        rule = self._complete(positive, negative, clauses, X, patterns, rows, is_pos)
+        rule.stats["fresh_bits"] = rule.stats["bits"] / max(len(rows), 1)
+        return rule
+
+    def _foil(self, patterns: FactPatterns, rows: np.ndarray, is_pos: np.ndarray,
+              positive: int, negative: int, max_body: int | None = None) -> list[Clause]:
+        """FOIL's clauses telling the `rows` where `is_pos` from the others, by their facts."""
+        from foilkit import FOIL, Task
+
         task = Task(
-            patterns.background(example_patterns),
+            patterns.background(patterns.row[rows]),
             TARGET,
             1,
             pos=[(int(e), self.focus_) for e in np.flatnonzero(is_pos)],
             neg=[(int(e), self.focus_) for e in np.flatnonzero(~is_pos)],
             interpretations=True,
         )
-        options = {"negatives": "given", "max_body": self.max_body,
+        options = {"negatives": "given", "max_body": max_body or self.max_body,
                    "prune_split": self.prune_split, "max_fp_rate": self.max_fp_rate,
                    "min_accuracy": self.min_accuracy, "mdl": self.mdl, "seed": self.seed,
                    **(self.foil or {})}
@@ -396,8 +420,12 @@ class ModeClassifier:
             foil = FOIL(**options).fit(task)
         except FoilkitError as err:
             raise ModalError(f"FOIL failed on mode {positive} vs mode {negative}: {err}") from None
-        clauses = foil.theory_.clauses
-        covered = clause_coverage(clauses, patterns, self.focus_)[example_patterns]
+        return list(foil.theory_.clauses)
+
+    def _complete(self, positive: int, negative: int, clauses: Sequence[Clause], X,
+                  patterns: FactPatterns, rows: np.ndarray, is_pos: np.ndarray) -> PairRule:
+        """The pair's rule from its clauses: each clause's LDA, the final LDA, the counts."""
+        covered = clause_coverage(clauses, patterns, self.focus_)[patterns.row[rows]]
         Xp = X[rows]
         ldas: list[FisherLDA | None] = []
         stats: dict = {"positives": int(is_pos.sum()), "negatives": int((~is_pos).sum()),
@@ -416,11 +444,91 @@ class ModeClassifier:
         missed = ~accepted
         fn, tn = int((missed & is_pos).sum()), int((missed & ~is_pos).sum())
         stats["fn"], stats["tn"] = fn, tn
+        stats["uncovered"] = int((is_pos & ~covered.any(axis=1)).sum())
         if is_pos.sum() and fn / is_pos.sum() > self.lda_fn_rate and min(fn, tn) >= (
             self.min_per_class
         ):
             rule.fn_lda = self._lda().fit(Xp[missed], is_pos[missed])
+        accepted, _ = _waterfall(rule, covered, Xp, self.cascade)
+        stats["bits"] = _rule_bits(rule, accepted, is_pos)
         return rule
+
+    # -- revising ------------------------------------------------------------------
+
+    def revise(self, X: object, facts: Sequence[object] | FactPatterns, modes: object,
+               kept: dict[tuple[int, int], PairRule]) -> ModeClassifier:
+        """Learn from all rows again, but keep and revise the rules in `kept`.
+
+        `kept[(a, b)]` is an earlier rule of the pair of modes a and b (in
+        these rows' numbering). Its clauses are checked on every row: a clause
+        that covered no negative when it was learned and now covers some, or
+        whose share of negatives grew by more than `lda_fp_rate`, is
+        specialised (FOIL on the rows it covers, its body kept in front); when
+        the clauses leave more positives uncovered than before, FOIL adds
+        clauses for the uncovered ones (against all negatives); the LDAs are
+        refitted. The pair is learned afresh only when the revision's encoding
+        length per example exceeds that of the rule's last fresh theory by
+        more than `REVISE_SLACK`. Pairs not in `kept` are learned afresh.
+        Sets `revised_` to what happened to each pair.
+        """
+        X, patterns, modes, classes = self._prepare(X, facts, modes, self.focus_,
+                                                    self.feature_names_)
+        self.classes_ = classes
+        pairs = [(int(a), int(b)) for i, a in enumerate(classes) for b in classes[i + 1:]]
+        self.pairs_, self.revised_ = [], []
+        for a, b in pairs:
+            old = kept.get((a, b)) or kept.get((b, a))
+            if old is None:
+                rule, how = self._fit_pair(X, patterns, modes, a, b), "learned"
+            else:
+                rule, how = self._revise_pair(X, patterns, modes, old)
+            self.pairs_.append(rule)
+            self.revised_.append(how)
+        return self
+
+    def _revise_pair(self, X, patterns: FactPatterns, modes, old: PairRule
+                     ) -> tuple[PairRule, str]:
+        positive, negative = old.positive, old.negative
+        rows = np.flatnonzero((modes == positive) | (modes == negative))
+        is_pos = modes[rows] == positive
+        covered = clause_coverage(old.clauses, patterns, self.focus_)[patterns.row[rows]]
+        clauses: list[Clause] = []
+        how = []
+        learned = old.stats.get("clauses", ())
+        for k, clause in enumerate(old.clauses):
+            hit = covered[:, k]
+            before = learned[k] if k < len(learned) else {"tp": 1, "fp": 0}
+            rate = before["fp"] / max(before["tp"] + before["fp"], 1)
+            fp = int((hit & ~is_pos).sum())
+            # FOIL grows a clause until it covers no negative: one that covered none and
+            # now does, or whose share of negatives grew past the LDAs' tolerance, grows on.
+            grown = fp > 0 and (before["fp"] == 0 or fp / max(int(hit.sum()), 1) > (
+                rate + self.lda_fp_rate))
+            if grown and len(clause.body) < self.max_body:
+                body = self._foil(patterns, rows[hit], is_pos[hit], positive, negative,
+                                  self.max_body - len(clause.body))
+                if body:
+                    clauses.extend(_conjoin(clause, extra) for extra in body)
+                    how.append("specialised")
+                    continue
+            clauses.append(clause)
+        if how:
+            covered = clause_coverage(clauses, patterns, self.focus_)[patterns.row[rows]]
+        missed = is_pos & ~covered.any(axis=1)
+        # New positives that no clause covers: FOIL's covering loop would go on for them.
+        if missed.sum() > old.stats.get("uncovered", 0):
+            part = missed | ~is_pos
+            extra = self._foil(patterns, rows[part], is_pos[part], positive, negative)
+            if extra:
+                clauses.extend(extra)
+                how.append("extended")
+        rule = self._complete(positive, negative, clauses, X, patterns, rows, is_pos)
+        fresh = old.stats.get("fresh_bits")
+        if fresh is None or rule.stats["bits"] / max(len(rows), 1) > fresh * (1 + REVISE_SLACK):
+            a, b = sorted((positive, negative))
+            return self._fit_pair(X, patterns, modes, a, b), "relearned"
+        rule.stats["fresh_bits"] = fresh
+        return rule, "+".join(how) or "kept"
 
     def _lda(self) -> FisherLDA:
         return FisherLDA(self.decision, self.ridge, self.min_per_class)
@@ -635,3 +743,60 @@ def _bar(enabled: bool, total: int):
     from tqdm import tqdm
 
     return tqdm(total=total, desc="mode pairs", unit="pair", leave=False)
+
+
+REVISE_SLACK = 0.25
+"""`revise` relearns a pair when the revision's bits per example exceed the last fresh
+theory's by this share."""
+
+_LITERAL_BITS = 8.0
+"""Bits charged per body literal in `_rule_bits`: about log2 of the candidate literals of
+the spatial vocabulary (a dozen predicates over a few variables)."""
+
+
+def _rule_bits(rule: PairRule, accepted: np.ndarray, is_pos: np.ndarray) -> float:
+    """The rule's two-part encoding length: its literals (and one rung per LDA), then
+    its errors on the pair's rows (`foilkit.mdl.exception_bits`)."""
+    from foilkit import mdl
+
+    size = sum(len(c.body) for c in rule.clauses) + sum(lda is not None for lda in rule.ldas)
+    size += rule.fn_lda is not None
+    fp = int((accepted & ~is_pos).sum())
+    fn = int((~accepted & is_pos).sum())
+    return size * _LITERAL_BITS + mdl.exception_bits(int(accepted.sum()), fp,
+                                                     int((~accepted).sum()), fn)
+
+
+def _conjoin(clause: Clause, extra: Clause) -> Clause:
+    """`clause` with the body of `extra` added, its variables other than the head's
+    renamed apart from those of `clause`."""
+    used = {v.name for lit in clause.body for v in _variables(lit.atom)}
+    used |= {v.name for v in _variables(clause.head)}
+    head_vars = {v.name for v in _variables(extra.head)}
+    fresh = (name for name in _var_names() if name not in used)
+    renamed = {}
+    for lit in extra.body:
+        for v in _variables(lit.atom):
+            if v.name not in head_vars and v.name not in renamed:
+                renamed[v.name] = next(fresh)
+
+    def rename(term):
+        return Var(renamed[term.name]) if isinstance(term, Var) and term.name in renamed else term
+
+    body = tuple(Literal(Atom(lit.atom.pred, tuple(rename(a) for a in lit.atom.args)),
+                         lit.negated) for lit in extra.body)
+    return Clause(clause.head, clause.body + body)
+
+
+def _variables(atom: Atom) -> list[Var]:
+    return [a for a in atom.args if isinstance(a, Var)]
+
+
+def _var_names():
+    """A, B, ..., Z, A1, B1, ...: FOIL's variable names, in order."""
+    import itertools
+    import string
+
+    for n in itertools.count():
+        for letter in string.ascii_uppercase:
+            yield letter if n == 0 else f"{letter}{n}"

@@ -331,9 +331,12 @@ class Dynamics:
         return dyn
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write the dynamics to `path` as one JSON file, atomically."""
+        """Write the dynamics to `path` as one JSON file, atomically (each model with its
+        training rows, so that the loaded dynamics can learn on)."""
+        from foilkit.fileio import atomic_write
+
         text = json.dumps(self.to_dict(), indent=1, allow_nan=False)
-        _write_atomically(path, text + "\n")
+        atomic_write(path, text + "\n", error=ModalError, what="dynamics file")
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Dynamics:
@@ -488,32 +491,6 @@ def save_trajectory(path: str | os.PathLike, predicted: np.ndarray, simulated: n
         np.savez_compressed(out, predicted=predicted, simulated=simulated,
                             labels=np.array(layout.labels), error=error, meta=np.array(doc))
 
-    _write_atomically(path, write)
+    from foilkit.fileio import atomic_write
 
-
-def _write_atomically(path: str | os.PathLike, data) -> None:
-    """Write `data` (text, or a function writing to a binary file) to `path` through a
-    temporary file beside it and a rename, as `modal.modelfile.save_model` does:
-    the old file survives any failure."""
-    import tempfile
-
-    path = Path(path)
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as err:
-        raise ModalError(f"cannot write {os.fspath(path)!r}: {err.strerror or err}") from None
-    try:
-        with os.fdopen(fd, "wb") as out:
-            umask = os.umask(0)
-            os.umask(umask)
-            os.fchmod(out.fileno(), 0o666 & ~umask)
-            if callable(data):
-                data(out)
-            else:
-                out.write(data.encode("utf-8"))
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, write, error=ModalError, what="trajectory file")

@@ -34,6 +34,7 @@ from modal.errors import ModalError, NotFittedError
 from modal.segment import Mode, Segmenter
 
 FEATURES = ("properties", "state")
+UPDATES = ("revise", "retrain")
 
 _SEGMENTER = ("min_mode_size", "fit_threshold", "sigma2", "noise_probability", "search")
 _CLASSIFIER = ("max_body", "prune_split", "max_fp_rate", "min_accuracy", "mdl", "lda_fp_rate",
@@ -72,8 +73,13 @@ class ModalModel:
       ("nearest"), `ridge` (1e-10), `cascade` ("next").
     - `classify_noise`: with at least `min_mode_size` noise examples the
       noise is a class of its own; where it wins, no mode applies.
-    - `retrain_fraction`: `partial_fit` retrains the classifier when the modes
-      changed or the labelled examples grew by this fraction (0.25).
+    - `update`: how `partial_fit` brings the classifier up to date. "revise"
+      (the default): after every call, each pair of modes whose functions did
+      not change keeps its rule, revised on all examples
+      (`ModeClassifier.revise`: clauses re-checked, specialised or added,
+      LDAs refitted); pairs with a new or changed mode are learned afresh.
+      "retrain": every pair is learned afresh, when the modes changed or the
+      labelled examples grew by `retrain_fraction` (0.25).
     - `seed`, `progress`.
 
     Learned: `modes_` (tuple of `modal.segment.Mode`), `mode_sizes_`,
@@ -109,6 +115,7 @@ class ModalModel:
         ridge: float = 1e-10,
         cascade: str = "next",
         classify_noise: bool = True,
+        update: str = "revise",
         retrain_fraction: float = 0.25,
         seed: int = 0,
         progress: bool = False,
@@ -133,6 +140,7 @@ class ModalModel:
         self.ridge = ridge
         self.cascade = cascade
         self.classify_noise = classify_noise
+        self.update = update
         self.retrain_fraction = retrain_fraction
         self.seed = seed
         self.progress = progress
@@ -157,20 +165,16 @@ class ModalModel:
         Plain arrays need the column labels, from `layout` or `feature_names`
         (which must include the target, e.g. "ball.vx").
         """
-        for name in ("_segmenter", "classifier_", "_trained", "_loaded"):
+        for name in ("_segmenter", "classifier_", "_trained", "_loaded", "_fact_patterns"):
             self.__dict__.pop(name, None)
         return self.partial_fit(data, y, facts=facts, layout=layout, feature_names=feature_names)
 
     def partial_fit(self, data: object, y: object = None, *,
                     facts: Sequence[object] | None = None, layout: object = None,
                     feature_names: Sequence[str] | None = None) -> ModalModel:
-        """Add examples online: EM on each, then retrain the classifier if the modes changed
-        (or the labelled examples grew by `retrain_fraction`)."""
+        """Add examples online: EM on each, then revise the classifier (see `update`)."""
         if getattr(self, "_loaded", False):
-            raise ModalError(
-                "this model was loaded from a file, which keeps its modes and rules but not "
-                "the segmenter's training state; fit a new model to learn further"
-            )
+            self._resume()
         X, target, row_facts, lay = self._read(data, y, facts, layout, fitting=True)
         _check_length(row_facts, X)
         first = not hasattr(self, "_segmenter")
@@ -199,26 +203,71 @@ class ModalModel:
         self.target_column_ = names.index(label)
         self.feature_columns_ = _columns(self.features, layout, names, "features")
         self.lda_columns_ = _columns(self.lda_features, layout, names, "lda_features")
-        self._segmenter = Segmenter(
-            **{name: getattr(self, name) for name in _SEGMENTER},
-            seed=self.seed,
-            feature_names=[_short(names[j], obj) for j in self.feature_columns_],
-            target_name=f"{_short(label, obj)}'",
-            progress=self.progress,
-        )
+        self._segmenter = self._new_segmenter()
         self._X, self._y, self._facts = [], [], []
         self._trained = None
         self.classifier_ = None
 
-    def _refresh(self) -> None:
+    def _new_segmenter(self) -> Segmenter:
+        obj = self.focus
+        names = self.feature_names_
+        return Segmenter(
+            **{name: getattr(self, name) for name in _SEGMENTER},
+            seed=self.seed,
+            feature_names=[_short(names[j], obj) for j in self.feature_columns_],
+            target_name=f"{_short(self.target, obj)}'",
+            progress=self.progress,
+        )
+
+    def _resume(self) -> None:
+        """Make a loaded model learn on: replay its saved training rows through a new
+        segmenter (online EM is the batch algorithm, so it ends where the saved one
+        did) and keep the saved classifier to revise."""
+        rows = getattr(self, "_training", None)
+        if rows is None:
+            raise ModalError(
+                "this model was loaded from a file saved without its training examples "
+                "(save_training=False, or an older file): it predicts, but cannot learn "
+                "further; fit a new model"
+            )
+        X, y, facts = rows
+        segmenter = self._new_segmenter().fit(X[:, self.feature_columns_], y)
+        same = len(segmenter.modes_) == len(self.modes_) and all(
+            a.columns_ == b.columns_ and np.array_equal(a.coef_, b.coef_)
+            and a.intercept_ == b.intercept_
+            for a, b in zip(segmenter.modes_, self.modes_, strict=True)
+        )
+        if not same:
+            raise ModalError("the saved training examples do not give the saved modes: the "
+                             "file was changed, or saved by another version")
+        self._segmenter = segmenter
+        self._X, self._y, self._facts = [X], [y], list(facts)
+        self._loaded = False
+        del self._training
+        self._refresh_state()
+        signature = self._signature()
+        self._trained = (signature, int((self.labels_ >= 0).sum()))
+
+    def _refresh_state(self) -> None:
         seg = self._segmenter
         self.n_examples_ = seg.n_examples_
         self.labels_ = seg.labels_
         self.modes_ = seg.modes_
         self.mode_sizes_ = np.array([m.members_.size for m in self.modes_], dtype=np.int64)
-        signature = tuple((m.columns_, m.coef_.tobytes(), m.intercept_) for m in self.modes_)
+
+    def _signature(self) -> tuple:
+        return tuple((m.columns_, m.coef_.tobytes(), m.intercept_) for m in self.modes_)
+
+    def _refresh(self) -> None:
+        self._refresh_state()
+        signature = self._signature()
         labelled = int((self.labels_ >= 0).sum())
         trained = self._trained
+        if trained is not None and self.update == "revise" and self.classifier_ is not None:
+            if trained[0] != signature or labelled != trained[1]:
+                self._revise_classifier(trained[0], signature)
+                self._trained = (signature, labelled)
+            return
         if trained is not None and trained[0] == signature and labelled < trained[1] * (
             1 + self.retrain_fraction
         ):
@@ -226,13 +275,46 @@ class ModalModel:
         self._train_classifier()
         self._trained = (signature, labelled)
 
-    def _train_classifier(self) -> None:
+    def _classes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The state rows and each row's class: its mode, the noise class (numbered
+        after the modes) or -1."""
         labels = self.labels_.copy()
         m = len(self.modes_)
         noise = labels < 0
         if self.classify_noise and noise.sum() >= self.min_mode_size:
             labels[noise] = m
-        X = np.vstack(self._X)
+        if len(self._X) > 1:
+            self._X = [np.vstack(self._X)]
+        return self._X[0], labels
+
+    def _revise_classifier(self, old: tuple, new: tuple) -> None:
+        import dataclasses
+
+        X, labels = self._classes()
+        if len(np.unique(labels[labels >= 0])) < 2:
+            self.classifier_ = None
+            return
+        # A class is known by its mode's function; the noise class comes after the modes.
+        old_ids, where = [*old, "noise"], {sig: i for i, sig in enumerate([*new, "noise"])}
+        kept = {}
+        for rule in self.classifier_.pairs_:
+            a, b = where.get(old_ids[rule.positive]), where.get(old_ids[rule.negative])
+            if a is not None and b is not None:
+                kept[a, b] = dataclasses.replace(rule, positive=a, negative=b)
+        self.classifier_.revise(X[:, self.lda_columns_], self._patterns(), labels, kept)
+
+    def _patterns(self) -> FactPatterns:
+        """The training rows' facts as `FactPatterns`, extended with the rows added since."""
+        patterns = getattr(self, "_fact_patterns", None)
+        if patterns is None or len(patterns.row) > len(self._facts):
+            patterns = FactPatterns(self._facts)
+        elif len(patterns.row) < len(self._facts):
+            patterns.extend(self._facts[len(patterns.row):])
+        self._fact_patterns = patterns
+        return patterns
+
+    def _train_classifier(self) -> None:
+        X, labels = self._classes()
         if len(np.unique(labels[labels >= 0])) < 2:
             self.classifier_ = None
             return
@@ -242,7 +324,7 @@ class ModalModel:
             progress=self.progress,
         )
         cols = self.lda_columns_
-        self.classifier_ = clf.fit(X[:, cols], self._facts, labels, self.focus,
+        self.classifier_ = clf.fit(X[:, cols], self._patterns(), labels, self.focus,
                                    [self.feature_names_[j] for j in cols])
 
     # -- predicting ----------------------------------------------------------------
@@ -394,11 +476,12 @@ class ModalModel:
 
     # -- files ---------------------------------------------------------------------
 
-    def save(self, path: str | os.PathLike) -> None:
-        """Write the model to `path` as JSON (`modal.modelfile`), atomically."""
+    def save(self, path: str | os.PathLike, *, save_training: bool = True) -> None:
+        """Write the model to `path` as JSON (`modal.modelfile`), atomically; with
+        `save_training` its training rows too, so that the loaded model can learn on."""
         from modal.modelfile import save_model
 
-        save_model(self, path)
+        save_model(self, path, save_training)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> ModalModel:
@@ -413,6 +496,8 @@ class ModalModel:
         _split_target(self.target)
         if isinstance(self.k, bool) or not isinstance(self.k, int) or self.k < 0:
             raise ModalError(f"k must be an int >= 0, got {self.k!r}")
+        if self.update not in UPDATES:
+            raise ModalError(f"update must be one of {UPDATES}, got {self.update!r}")
         if not (isinstance(self.retrain_fraction, int | float) and self.retrain_fraction >= 0):
             raise ModalError(f"retrain_fraction must be >= 0, got {self.retrain_fraction!r}")
         ModeClassifier(**{name: getattr(self, name) for name in _CLASSIFIER})._check_params()
@@ -517,7 +602,7 @@ PARAMS = (
     "target", "features", "lda_features", "k", "min_mode_size", "fit_threshold", "sigma2",
     "noise_probability", "search", "max_body", "prune_split", "max_fp_rate", "min_accuracy",
     "mdl", "lda_fp_rate", "lda_fn_rate", "decision", "ridge", "cascade", "classify_noise",
-    "retrain_fraction", "seed", "progress",
+    "update", "retrain_fraction", "seed", "progress",
 )  # fmt: skip
 
 

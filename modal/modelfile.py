@@ -12,14 +12,21 @@ Format `modal.ModalModel/1` (UTF-8 JSON object)::
       "lda_columns": [...],            # state columns the LDAs read
       "n_examples": 24000,
       "modes": [{"coef": [...], "intercept": 0.0, "columns": [...], "size": 7237}, ...],
-      "classifier": {...} | null       # ModeClassifier.to_dict(): clauses as Prolog text,
+      "classifier": {...} | null,      # ModeClassifier.to_dict(): clauses as Prolog text,
                                        # LDAs as FisherLDA.to_dict()
+      "training": {...} | null         # the training rows (below), or null
     }
 
 Floats are written by Python's `repr`, so they read back bit for bit and a
-loaded model predicts exactly as the saved one. The segmenter's training
-state is not kept: a loaded model predicts, explains and prints, and
-`partial_fit` on it is an error.
+loaded model predicts exactly as the saved one. `training` keeps what a
+loaded model needs to `partial_fit`: `columns` (the state columns the modes
+and LDAs read), `X` and `y` (those columns and the targets of every training
+row, little-endian float64, base64), `patterns` (each distinct fact set, as
+[predicate, [arguments]] lists) and `fact_rows` (each row's fact set, int32,
+base64). On `partial_fit` the rows are replayed through a new segmenter,
+which ends where the saved one did (online EM is the batch algorithm), and
+the saved classifier is revised from there. Without them a loaded model
+predicts, explains and prints, and `partial_fit` on it is an error.
 
 Saving writes a temporary file beside the target, flushes it to disk and
 renames it over the target; if anything fails on the way, the previous file
@@ -39,8 +46,9 @@ from modal.errors import ModalError
 FORMAT = "modal.ModalModel/1"
 
 
-def model_to_dict(model) -> dict:
-    """The document of a fitted model (see the module docstring)."""
+def model_to_dict(model, training: bool = True) -> dict:
+    """The document of a fitted model (see the module docstring); with `training`, the
+    training rows too, so that the loaded model can `partial_fit`."""
     model._check_fitted()
     layout = model.layout_
     return {
@@ -63,7 +71,58 @@ def model_to_dict(model) -> dict:
             for mode, size in zip(model.modes_, model.mode_sizes_, strict=True)
         ],
         "classifier": None if model.classifier_ is None else model.classifier_.to_dict(),
+        "training": training_to_dict(model) if training else None,
     }
+
+
+def training_to_dict(model) -> dict | None:
+    """The training rows a loaded model needs to learn on: the state columns its modes
+    and LDAs read, the targets, and each row's facts (distinct fact sets once)."""
+    if getattr(model, "_training", None) is not None:
+        X, y, facts = model._training
+    elif getattr(model, "_X", None):
+        X, y, facts = np.vstack(model._X), np.concatenate(model._y), model._facts
+    else:
+        return None
+    from modal.classifier import FactPatterns
+
+    patterns = FactPatterns(facts)
+    columns = sorted({*model.feature_columns_, *model.lda_columns_, model.target_column_})
+    return {
+        "columns": columns,
+        "X": _pack(np.ascontiguousarray(X[:, columns], dtype="<f8")),
+        "y": _pack(np.asarray(y, dtype="<f8")),
+        "patterns": [[[pred, list(args)] for pred, args in p] for p in patterns.patterns],
+        "fact_rows": _pack(patterns.row.astype("<i4")),
+    }
+
+
+def training_from_dict(doc: dict, d: int) -> tuple:
+    """(X, y, facts) of `training_to_dict`; X has zeros in the columns not saved."""
+    from foilkit import Atom, Const
+
+    columns = [_column(c, d) for c in doc["columns"]]
+    y = _unpack(doc["y"], "<f8")
+    X = np.zeros((len(y), d))
+    X[:, columns] = _unpack(doc["X"], "<f8").reshape(len(y), len(columns))
+    sets = [[Atom(str(pred), tuple(Const(a) for a in args)) for pred, args in p]
+            for p in doc["patterns"]]
+    rows = _unpack(doc["fact_rows"], "<i4")
+    if len(rows) != len(y) or (len(rows) and not 0 <= rows.min() <= rows.max() < len(sets)):
+        raise ValueError("the training rows' facts do not match the rows")
+    return X, y, [sets[r] for r in rows.tolist()]
+
+
+def _pack(a: np.ndarray) -> str:
+    import base64
+
+    return base64.b64encode(a.tobytes()).decode("ascii")
+
+
+def _unpack(text: str, dtype: str) -> np.ndarray:
+    import base64
+
+    return np.frombuffer(base64.b64decode(text.encode("ascii"), validate=True), dtype=dtype)
 
 
 def model_from_dict(doc: object, source: str = "<model>"):
@@ -118,6 +177,10 @@ def model_from_dict(doc: object, source: str = "<model>"):
                 f"classifier.classes {model.classifier_.classes_.tolist()} name modes the "
                 f"file does not have ({len(model.modes_)} modes)"
             )
+        if doc.get("training") is not None:
+            model._training = training_from_dict(doc["training"], len(names))
+            if len(model._training[1]) != model.n_examples_:
+                raise ValueError("the training rows are not the model's examples")
     except ModalError as err:
         raise ModalError(f"{source}: damaged model file: {err}") from None
     except (KeyError, TypeError, ValueError, AttributeError) as err:
@@ -155,11 +218,11 @@ def _column(value: object, d: int) -> int:
     return value
 
 
-def save_model(model, path: str | os.PathLike) -> None:
+def save_model(model, path: str | os.PathLike, training: bool = True) -> None:
     """Write `model` to `path` atomically: the old file survives any failure."""
     from foilkit.fileio import atomic_write
 
-    text = json.dumps(model_to_dict(model), indent=1, allow_nan=False)
+    text = json.dumps(model_to_dict(model, training), indent=1, allow_nan=False)
     atomic_write(path, text + "\n", error=ModalError, what="model file")
 
 

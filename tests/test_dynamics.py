@@ -118,7 +118,7 @@ def test_a_failed_save_keeps_the_old_file(room, tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr("os.replace", broken)
-    with pytest.raises(OSError):
+    with pytest.raises(ModalError, match="cannot write dynamics file .*room.json: disk full"):
         dyn.save(path)
     assert path.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["room.json"]
@@ -128,6 +128,8 @@ def test_damaged_files(room, tmp_path):
     dyn = room[0]
     with pytest.raises(ModalError, match="no such file"):
         Dynamics.load(tmp_path / "missing.json")
+    with pytest.raises(ModalError, match="no such directory"):
+        dyn.save(tmp_path / "nowhere" / "room.json")
     good = tmp_path / "good.json"
     dyn.save(good)
     text = good.read_text()
@@ -285,3 +287,16 @@ def test_rollout_command_bad_input(room, tmp_path):
                         str(tmp_path / "test.npz"), "--out", out)
     with pytest.raises(SystemExit):
         rollout_command(model, "--start", "box-left/wall-right:3", "--steps", "0", "--out", out)
+
+
+def test_a_loaded_dynamics_learns_on(room, tmp_path):
+    _, train, _ = room
+    first = train.blocks(train.block_ids[:10])
+    rest = train.blocks(train.block_ids[10:])
+    saved = Dynamics().fit(first)
+    saved.save(tmp_path / "room.json")
+    loaded = Dynamics.load(tmp_path / "room.json").partial_fit(rest)
+    saved.partial_fit(rest)
+    assert str(loaded) == str(saved)
+    start = train.states[:3]
+    assert np.array_equal(loaded.rollout(start, 30), saved.rollout(start, 30))

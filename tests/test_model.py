@@ -74,7 +74,7 @@ def test_explain_names_the_rule_that_fired(toy):
 
 def test_partial_fit_retrains_only_when_the_modes_change():
     X, y, facts, _ = bouncing(1200)
-    model = ModalModel("ball.v", retrain_fraction=1.0)
+    model = ModalModel("ball.v", update="retrain", retrain_fraction=1.0)
     model.partial_fit(X[:600], y[:600], facts=facts[:600], feature_names=NAMES)
     first = model.classifier_
     assert first is not None
@@ -175,3 +175,78 @@ def test_facts_naming_objects_not_in_the_scene():
         model.predict(ds.states[:1], facts=[ghost])
     with pytest.raises(ModalError, match="pass neither y nor layout"):
         model.fit(ds, ds.next_states[:, 6])
+
+
+# -- revising the classifier online ----------------------------------------------------
+
+RISING = [*TOUCH, atom("rising", "ball")]
+ON_BOX = [atom("ball", "ball"), atom("box", "box"), atom("on_top", "ball", "box")]
+
+
+def revisable(n, seed, separating=False, box=False):
+    """Touching the floor is a bounce; with `separating`, some touching rows are the
+    ball leaving the floor (`rising(ball)`, still flying); with `box`, some bounces
+    happen on a box the ball only stands on (no `intersect`)."""
+    rng = np.random.default_rng(seed)
+    X = np.column_stack([rng.uniform(0, 1, n), rng.uniform(-1, 1, n)])
+    touching = rng.uniform(size=n) < 0.3
+    hit = touching & (rng.uniform(size=n) < (0.6 if separating else 1.0))
+    X[hit, 1] = -rng.uniform(0.05, 1, int(hit.sum()))
+    leaving = touching & ~hit
+    X[leaving, 1] = rng.uniform(0.05, 0.3, int(leaving.sum()))
+    on_box = hit & (rng.uniform(size=n) < (0.4 if box else 0.0))
+    y = np.where(hit, -0.8 * X[:, 1], X[:, 1] - 0.1)
+    facts = [ON_BOX if b else TOUCH if h else RISING if s else AIR
+             for h, s, b in zip(hit, leaving, on_box, strict=True)]
+    return X, y, facts
+
+
+def test_partial_fit_specialises_a_clause_that_now_covers_negatives():
+    X, y, facts = revisable(600, 0)
+    model = ModalModel("ball.v").partial_fit(X, y, facts=facts, feature_names=NAMES)
+    clf = model.classifier_
+    assert [str(c) for c in clf.pairs_[0].clauses] == ["mode(A) :- intersect(A,B)."]
+    X2, y2, f2 = revisable(600, 1, separating=True)
+    model.partial_fit(X2, y2, facts=f2)
+    assert model.classifier_ is clf and clf.revised_ == ["specialised"]
+    assert [str(c) for c in clf.pairs_[0].clauses] == [
+        "mode(A) :- intersect(A,B), \\+ rising(A)."]
+    X3, y3, f3 = revisable(300, 2, separating=True)
+    model.partial_fit(X3, y3, facts=f3)
+    assert clf.revised_ == ["kept"]
+    Xt, yt, ft = revisable(300, 3, separating=True)
+    assert np.array_equal(model.predict_mode(Xt, facts=ft) == 1, np.abs(yt + 0.8 * Xt[:, 1]) < 1e-9)
+
+
+def test_partial_fit_adds_a_clause_for_positives_no_clause_covers():
+    X, y, facts = revisable(600, 0)
+    model = ModalModel("ball.v").partial_fit(X, y, facts=facts, feature_names=NAMES)
+    X2, y2, f2 = revisable(900, 1, box=True)
+    model.partial_fit(X2, y2, facts=f2)
+    rule = model.classifier_.pairs_[0]
+    assert model.classifier_.revised_ == ["extended"]
+    assert str(rule.clauses[0]) == "mode(A) :- intersect(A,B)."
+    assert len(rule.clauses) == 2
+    Xt, yt, ft = revisable(300, 3, box=True)
+    assert np.array_equal(model.predict_mode(Xt, facts=ft) == 1, np.abs(yt + 0.8 * Xt[:, 1]) < 1e-9)
+
+
+def test_revising_ends_near_a_batch_fit():
+    parts = [revisable(300, s, separating=s > 0, box=s > 1) for s in range(4)]
+    online = ModalModel("ball.v")
+    for i, (X, y, f) in enumerate(parts):
+        online.partial_fit(X, y, facts=f, feature_names=NAMES if i == 0 else None)
+    X = np.vstack([p[0] for p in parts])
+    y = np.concatenate([p[1] for p in parts])
+    f = [fact for p in parts for fact in p[2]]
+    batch = ModalModel("ball.v").fit(X, y, facts=f, feature_names=NAMES)
+    Xt, yt, ft = revisable(600, 9, separating=True, box=True)
+    true = np.abs(yt + 0.8 * Xt[:, 1]) < 1e-9
+    for model in (online, batch):
+        assert np.mean((model.predict_mode(Xt, facts=ft) == 1) == true) >= 0.99
+
+
+def test_bad_update_parameter():
+    with pytest.raises(ModalError, match="update must be one of"):
+        ModalModel("ball.v", update="sometimes").fit(*bouncing(100)[:2], facts=bouncing(100)[2],
+                                                      feature_names=NAMES)

@@ -21,10 +21,8 @@ AIR = [atom("ball", "ball"), atom("floor", "floor")]
 TOUCH = [*AIR, atom("intersect", "ball", "floor")]
 
 
-@pytest.fixture(scope="module")
-def fitted():
-    rng = np.random.default_rng(2)
-    n = 500
+def bouncing(n=500, seed=2):
+    rng = np.random.default_rng(seed)
     X = np.column_stack([rng.uniform(0, 1, n), rng.uniform(-1, 1, n)])
     touching = rng.uniform(size=n) < 0.3
     hit = touching & (rng.uniform(size=n) < 0.7)
@@ -32,6 +30,12 @@ def fitted():
     X[touching & ~hit, 1] = rng.uniform(0.05, 0.3, int((touching & ~hit).sum()))
     y = np.where(hit, -0.8 * X[:, 1], X[:, 1] - 0.1)
     facts = [TOUCH if t else AIR for t in touching]
+    return X, y, facts
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    X, y, facts = bouncing()
     model = ModalModel("ball.v").fit(X, y, facts=facts, feature_names=["ball.y", "ball.v"])
     return model, X, facts
 
@@ -62,12 +66,43 @@ def test_physics_model_keeps_its_layout(tmp_path):
     assert np.array_equal(loaded.predict(ds), model.predict(ds))
 
 
-def test_a_loaded_model_does_not_learn_further(fitted, tmp_path):
+def test_a_loaded_model_learns_on_as_the_saved_one(fitted, tmp_path):
     model, X, facts = fitted
     model.save(tmp_path / "m.json")
     loaded = ModalModel.load(tmp_path / "m.json")
-    with pytest.raises(ModalError, match="loaded from a file"):
+    X0, y0, f0 = bouncing()
+    online = ModalModel("ball.v").fit(X0, y0, facts=f0, feature_names=["ball.y", "ball.v"])
+    X1, y1, f1 = bouncing(200, seed=3)
+    for m in (loaded, online):
+        m.partial_fit(X1, y1, facts=f1)
+    assert loaded.n_examples_ == 700
+    assert str(loaded) == str(online)
+    assert np.array_equal(loaded.predict(X, facts=facts), online.predict(X, facts=facts))
+    # A loaded model that has not learned yet keeps its training rows when saved again.
+    ModalModel.load(tmp_path / "m.json").save(tmp_path / "again.json")
+    again = ModalModel.load(tmp_path / "again.json").partial_fit(X1, y1, facts=f1)
+    assert str(again) == str(online)
+
+
+def test_a_model_saved_without_its_training_rows_does_not_learn_further(fitted, tmp_path):
+    model, X, facts = fitted
+    model.save(tmp_path / "m.json", save_training=False)
+    assert json.loads((tmp_path / "m.json").read_text())["training"] is None
+    loaded = ModalModel.load(tmp_path / "m.json")
+    with pytest.raises(ModalError, match="saved without its training examples"):
         loaded.partial_fit(X, X[:, 1], facts=facts)
+
+
+def test_training_rows_that_do_not_give_the_modes(fitted, tmp_path):
+    model, X, facts = fitted
+    path = tmp_path / "m.json"
+    model.save(path)
+    doc = json.loads(path.read_text())
+    y = modelfile._unpack(doc["training"]["y"], "<f8") + 1.0
+    doc["training"]["y"] = modelfile._pack(y)
+    path.write_text(json.dumps(doc))
+    with pytest.raises(ModalError, match="do not give the saved modes"):
+        ModalModel.load(path).partial_fit(X, X[:, 1], facts=facts)
 
 
 def test_failed_save_keeps_the_previous_file(fitted, tmp_path, monkeypatch):
@@ -154,6 +189,9 @@ def _damage(path, change):
          "not a saved mode classifier"),
         (lambda d: d["classifier"]["pairs"][0]["ldas"][0].update(coef="x"), "FisherLDA"),
         (lambda d: d["classifier"].update(n_features_in=5), "LDA has the wrong number"),
+        (lambda d: d["training"].update(fact_rows="AAAAAA=="), "facts do not match"),
+        (lambda d: d["training"].update(X="%%"), "damaged model file"),
+        (lambda d: d["training"].update(columns=[99]), "column 99"),
     ],
 )
 def test_damaged_model_file_is_a_modal_error(fitted, tmp_path, change, message):

@@ -28,16 +28,21 @@ from dataclasses import replace
 import numpy as np
 
 from . import mdl
-from .bindings import Lit, Store, body_covers
+from .bindings import Lit, Store, body_covers, covered_examples
 from .candidates import without_literal
 from .errors import FoilkitError, TaskError
 from .grow import Clause, Grower
 from .problem import Problem, build_problem
 from .pruning import prune_theory
 from .recursion import Measure, calls_target, measure_after
+from .safe_clauses import bind_head_variables
+from .search import beam_clause
 from .task import Task
 from .theory import Theory, clause_from_lits, derive, row_keys
 from .trace import Trace
+
+# Literals per clause of the beam search when the task sets no max_body.
+_BEAM_DEPTH = 6
 
 # Head tuples up to which the partial definition is completed over the whole type domain.
 _UNIVERSE_LIMIT = 200_000
@@ -60,7 +65,9 @@ class FOIL:
     the maximum possible), `recursion`; `backups` alternatives kept while a
     clause grows, each within `min_alt_frac` of the chosen literal's gain;
     `max_depth` of a variable (None: any); `max_weak` literals in a row that
-    exclude no negative example; `prune`; `prune_split` > 0 holds out
+    exclude no negative example; `search` "greedy", "beam" (a beam of
+    `beam_width` clauses, `foilkit.search`) or "auto" (the beam where the
+    greedy clause still covers negatives); `prune`; `prune_split` > 0 holds out
     that fraction of the examples to prune literals on (as the modal layer
     does, 0.25) and drops clauses whose false-positive rate there exceeds
     `max_fp_rate`; `time_limit` seconds; `progress` bar on a terminal;
@@ -101,6 +108,8 @@ class FOIL:
         min_alt_frac: float = 0.8,
         max_depth: int | None = None,
         max_weak: int = 3,
+        search: str = "greedy",
+        beam_width: int = 5,
         prune: bool = True,
         prune_split: float = 0.0,
         max_fp_rate: float | None = None,
@@ -128,6 +137,8 @@ class FOIL:
         self.min_alt_frac = min_alt_frac
         self.max_depth = max_depth
         self.max_weak = max_weak
+        self.search = search
+        self.beam_width = beam_width
         self.prune = prune
         self.prune_split = prune_split
         self.max_fp_rate = max_fp_rate
@@ -176,8 +187,10 @@ class FOIL:
         max_clauses = self.max_clauses or task.max_clauses or len(problem.examples)
         grow, test = self._split(problem)
         clauses = self._learn(problem, grow, test, max_clauses)
+        # Every head variable bound by a positive literal: the theory runs as a program.
+        bodies = [bind_head_variables(problem, c.body, problem.examples[grow]) for c in clauses]
         self.theory_ = Theory(
-            [clause_from_lits(task.target, task.arity, problem.hidden, c.body) for c in clauses],
+            [clause_from_lits(task.target, task.arity, problem.hidden, b) for b in bodies],
             target=task.target,
             arity=task.arity,
             interpretations=problem.hidden,
@@ -293,7 +306,7 @@ class FOIL:
         while remaining.any() and len(clauses) < max_clauses and not self._out_of_time():
             active = remaining | (grow & ~problem.is_pos)
             trace.growing(int(remaining.sum()), int((grow & ~problem.is_pos).sum()))
-            clause = Grower(self, problem, self._measure).grow(np.flatnonzero(active))
+            clause = self._find_clause(problem, np.flatnonzero(active))
             if clause is None:
                 trace.pass_note("no literal gains: covering stops")
                 break
@@ -324,6 +337,37 @@ class FOIL:
             bar.update(int(new.sum()))
         bar.close()
         return clauses
+
+    def _find_clause(self, problem: Problem, active: np.ndarray) -> Clause | None:
+        """Grow a clause greedily (with backups); with `search` "beam", or "auto" when the
+        greedy clause still covers negatives, also search a beam and keep the beam's
+        clause where it encodes the active examples in fewer bits (its literals, the
+        negatives it covers, the positives it leaves): an exact clause that only
+        chases noise costs more than the errors it removes."""
+        grower = Grower(self, problem, self._measure)
+        clause = grower.grow(active) if self.search != "beam" else None
+        if self.search == "greedy" or self._out_of_time():
+            return clause
+        is_pos = problem.is_pos[active]
+        if clause is not None and self.search == "auto":
+            covered = covered_examples(clause.table, len(active))
+            if not (covered & ~is_pos).any():
+                return clause
+        beamed = beam_clause(grower, active, self.beam_width, self._max_body or _BEAM_DEPTH)
+        if beamed is None:
+            return clause
+        if clause is not None and self._clause_cost(clause, is_pos) <= \
+                self._clause_cost(beamed, is_pos):
+            return clause
+        self._trace.pass_note(f"beam search found {self._trace._clause(beamed.body)}")
+        return beamed
+
+    def _clause_cost(self, clause: Clause, is_pos: np.ndarray) -> float:
+        covered = covered_examples(clause.table, len(is_pos))
+        n = int(covered.sum())
+        fp = int((covered & ~is_pos).sum())
+        fn = int((~covered & is_pos).sum())
+        return clause.bits + mdl.exception_bits(n, fp, len(is_pos) - n, fn)
 
     def _update_partial_definition(self, problem: Problem, clauses: list[Clause]) -> None:
         """Extend the partial definition by what the accepted clauses derive."""
@@ -398,6 +442,12 @@ class FOIL:
             value = getattr(self, name)
             if value is not None and (not isinstance(value, int) or value < 1):
                 raise TaskError(f"FOIL: {name} must be a positive int or None, not {value!r}")
+        if self.search not in ("greedy", "beam", "auto"):
+            raise TaskError(f"FOIL: search must be 'greedy', 'beam' or 'auto', not "
+                            f"{self.search!r}")
+        if isinstance(self.beam_width, bool) or not isinstance(self.beam_width, int) \
+                or self.beam_width < 1:
+            raise TaskError(f"FOIL: beam_width must be a positive int, not {self.beam_width!r}")
         if self.negation not in (True, False, "bound", "auto"):
             raise TaskError(f"FOIL: negation must be True, False, 'bound' or 'auto', not "
                             f"{self.negation!r}")

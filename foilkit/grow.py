@@ -90,9 +90,7 @@ class Grower:
         self._n_start = self._total - self._p_start
         self._alternatives: list[tuple[float, int, _Branch]] = []
         self._saved: tuple[tuple, _Branch] | None = None
-        head = problem.head_types
-        clause = Clause([], list(head), [0] * len(head), Table.start(problem.examples[active]),
-                        measure=self.measure.copy())
+        clause = self.start_clause(active)
         recovers = learner.backups
         while self._extend(clause) and self._saved is None and self._alternatives \
                 and recovers > 0 and not learner._out_of_time():
@@ -102,6 +100,12 @@ class Grower:
             learner._trace.recover(clause.body)
         clause = self._better_of(clause)
         return clause if clause.body else None
+
+    def start_clause(self, active: np.ndarray) -> Clause:
+        """The most general clause: an empty body over the `active` examples."""
+        head = self.problem.head_types
+        return Clause([], list(head), [0] * len(head),
+                      Table.start(self.problem.examples[active]), measure=self.measure.copy())
 
     def _extend(self, clause: Clause) -> bool:
         """Add literals to `clause` until it covers no negative or none may be added;

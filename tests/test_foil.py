@@ -313,3 +313,33 @@ def test_variable_depth_limit():
         head = {str(a) for a in clause.head.args}
         # Every variable is the head's or introduced by a literal on head variables only.
         assert len(names - head) <= len(clause.body)
+
+
+def test_printed_theories_run_as_datalog_programs():
+    # A head variable that only a negated literal mentions gets the literal that binds
+    # it first (person(A)); the printed theory then runs in the Datalog engine and
+    # derives exactly the covered examples.
+    task = childless_task()
+    theory = FOIL().fit(task).theory_
+    assert str(theory).startswith("childless(A) :- person(A), \\+ parent(A,_).")
+    derived = {a.args[0].value for a in evaluate(str(theory), task.background)
+               .atoms("childless", 1)}
+    assert derived == {p for (p,) in task.pos}
+    for name in ("grandparent", "aunt", "eastbound"):
+        train = load(name, "train")
+        theory = FOIL().fit(train).theory_
+        derived = {tuple(a.value for a in atom.args)
+                   for atom in evaluate(str(theory), train.background)
+                   .atoms(theory.target, theory.arity)}
+        covered = theory.covers(train.pos + (train.neg or []), train.background)
+        assert derived >= {t for t, c in zip(train.pos + (train.neg or []), covered,
+                                             strict=True) if c}
+
+
+def test_beam_search_finds_what_greedy_growing_misses():
+    zendo2 = Task.from_directory(DATA / "popper" / "zendo2")
+    greedy = FOIL().fit(zendo2).theory_.score(zendo2)["accuracy"]
+    auto = FOIL(search="auto").fit(zendo2).theory_.score(zendo2)["accuracy"]
+    assert auto > greedy and auto >= 0.95
+    with pytest.raises(TaskError, match="search"):
+        FOIL(search="complete").fit(load("grandparent", "train"))

@@ -1,2 +1,2 @@
-grandparent(A,B) :- \+ mother(_,A).
+grandparent(A,B) :- father(C,B), \+ mother(_,A).
 % grandparent/2: training accuracy 1.0000

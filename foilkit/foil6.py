@@ -433,6 +433,12 @@ def format_foil6(task: Task) -> str:
         raise TaskError(f"{where}: a task of interpretations has no FOIL 6 form")
     problem = build_problem(task, recursion=False, max_negatives=1)
     symbols = problem.store.symbols
+    external = [sig.key for sig in problem.signatures if sig.key in task.background.externals]
+    if external:
+        raise TaskError(
+            f"{where}: {', '.join(f'{n}/{a}' for n, a in external)} are defined in Prolog, "
+            "not by facts: a FOIL 6 file cannot hold them"
+        )
     relations = [(sig.key, sig.types) for sig in problem.signatures]
     relations.append((task.key, problem.head_types))
     continuous = problem.continuous

@@ -324,3 +324,18 @@ def test_crx_without_its_last_line_reads(tmp_path):
     (whole,) = parse_foil6(text)
     (cut,) = parse_foil6(text[: -len(".\n")])
     assert cut.test_pos == whole.test_pos and cut.test_neg == whole.test_neg
+
+
+def test_relations_defined_in_prolog_have_no_foil6_form(tmp_path):
+    from tests.prolog_support import require_prolog
+
+    require_prolog()
+    (tmp_path / "bk.pl").write_text("head([H|_],H).\n")
+    (tmp_path / "exs.pl").write_text("pos(f([1,2],1)).\nneg(f([1,2],2)).\n")
+    (tmp_path / "bias.pl").write_text(
+        "head_pred(f,2).\nbody_pred(head,2).\ntype(f,(list,element)).\n"
+        "type(head,(list,element)).\ndirection(head,(in,out)).\n"
+    )
+    task = Task.from_directory(tmp_path)
+    with pytest.raises(TaskError, match="head/2 are defined in Prolog"):
+        format_foil6(task)

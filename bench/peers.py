@@ -153,8 +153,11 @@ def _bk_file(case: Case, task: Task) -> Path | None:
 
 def _score_all(case: Case, outcome: Outcome, programs: dict) -> None:
     totals = {"train": [], "test": []}
+    targets = {t.key for t in case.tasks}
+    # Clauses of predicates that are no target are the program's own (Popper's inv1).
+    helpers = [c for key, cs in programs.items() if key not in targets for c in cs]
     for i, task in enumerate(case.tasks):
-        clauses = programs.get(task.key, [])
+        clauses = programs.get(task.key, []) + (helpers if task.key in programs else [])
         bk_file = _bk_file(case, task)
         totals["train"].append(score(clauses, task, *examples_of(task), bk_file=bk_file))
         held = test_examples_of(task)
@@ -242,10 +245,12 @@ def popper_python() -> str:
 
 
 _STARS = re.compile(r"^\*{10} SOLUTION \*{10}$", re.M)
+_ELAPSED = re.compile(r"^\s*\d+(\.\d+)?s ", re.M)  # Popper's log lines start "11.3s "
 
 
 def popper_program(output: str) -> str | None:
     """The rules of Popper's last printed solution, or None."""
+    output = _ELAPSED.sub("", output)
     marks = list(_STARS.finditer(output))
     if not marks:
         return None
@@ -358,9 +363,9 @@ def checks(case: Case, n: int, ours: Outcome, foil6: Outcome, popper: Outcome | 
 
 
 def row(case: Case, n: int, ours: Outcome, foil6: Outcome, popper: Outcome | None,
-        verdicts: dict) -> list[str]:
+        verdicts: dict, with_popper: bool) -> list[str]:
     cells = [f"{case.group}/{case.name}", str(n), *_cell(ours), *_cell(foil6)]
-    if popper is not None:
+    if with_popper:
         cells += list(_cell(popper))
     cells.append("; ".join(f"{k}: {_verdict(v)}" for k, v in verdicts.items()))
     return cells
@@ -447,7 +452,10 @@ def main(argv: list[str] | None = None) -> int:
                         help="the same for the --popper-examples tasks")
     parser.add_argument("--scale", type=int, default=SCALE)
     parser.add_argument("--only", nargs="*", help="only the cases of these names")
-    parser.add_argument("--startup-repeats", type=int, default=9)
+    parser.add_argument("--startup-repeats", type=int, default=9,
+                        help="runs per start-up step (0: no start-up section)")
+    parser.add_argument("--no-shared", action="store_true",
+                        help="only the --popper-examples tasks")
     parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "peers.md")
     args = parser.parse_args(argv)
     started = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
@@ -456,8 +464,9 @@ def main(argv: list[str] | None = None) -> int:
     warm_up()
     with tempfile.TemporaryDirectory(prefix="foilkit-peers-") as tmp:
         work = Path(tmp)
-        cases = shared_cases(args.data, work) + (scale_cases(work, args.scale)
-                                                  if args.scale else [])
+        cases = [] if args.no_shared else (
+            shared_cases(args.data, work) + (scale_cases(work, args.scale) if args.scale else [])
+        )
         extra, unread = ([], [])
         if args.popper_examples:
             extra, unread = popper_example_cases(args.popper_examples, work)
@@ -478,9 +487,10 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{case.group}/{case.name} ({n} examples)", file=sys.stderr, flush=True)
                 ours = run_foilkit(case, timeout)
                 theirs = run_foil6_case(case, binary, timeout)
-                popper = (run_popper_case(case, args.popper, timeout) if args.popper else None)
+                popper = (run_popper_case(case, args.popper, args.timeout)
+                          if args.popper and case.group == "popper" else None)
                 verdicts = checks(case, n, ours, theirs, popper)
-                rows.append(row(case, n, ours, theirs, popper, verdicts))
+                rows.append(row(case, n, ours, theirs, popper, verdicts, bool(args.popper)))
                 results.append((case, verdicts))
                 print("  " + " | ".join(rows[-1][2:]), file=sys.stderr, flush=True)
             header = ["task", "examples", "foilkit train", "foilkit test", "foilkit CPU, RSS",
@@ -496,7 +506,7 @@ def main(argv: list[str] | None = None) -> int:
                 "Popper's examples/; not read:", "",
                 *[f"- `{name}`: {why}" for name, why in unread], "",
             ]
-    startup = startup_rows(args.startup_repeats)
+    startup = startup_rows(args.startup_repeats) if args.startup_repeats else []
     scorer = (f"SWI-Prolog (`{SWIPL}`), each example under a {2.0:g} s limit"
               if SWIPL else "**foilkit's own evaluator: SWI-Prolog (`swipl`) is not installed**")
     command = "nice python -m bench.peers" + (" " + " ".join(argv) if argv else "")
@@ -519,8 +529,20 @@ def main(argv: list[str] | None = None) -> int:
         "value `?` (crx) are not examples for any system: foilkit's reader drops them.",
         "",
         *sections,
+        *(startup_section(startup, args.startup_repeats) if startup else []),
+    ]
+    text = "\n".join(parts)
+    print(text)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text)
+    return 0
+
+
+def startup_section(startup: list[list[str]], repeats: int) -> list[str]:
+    return [
         f"## Start-up: `foilkit learn`, CPU seconds of the whole process "
-        f"(median and range of {args.startup_repeats} runs)",
+        f"(median and range of {repeats} runs)",
         "",
         "With the bytecode cached, as a pip-installed package has it (the foilkit runs "
         "above are measured so, after one warm-up run), and compiled at every start (this "
@@ -533,12 +555,6 @@ def main(argv: list[str] | None = None) -> int:
         f"{_verdict(float(startup[-1][3]) < 0.4)} compiling it.",
         "",
     ]
-    text = "\n".join(parts)
-    print(text)
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(text)
-    return 0
 
 
 def _revision() -> str:

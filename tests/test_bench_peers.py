@@ -83,6 +83,9 @@ def test_popper_program_is_the_last_solution():
         "f(A) :- p(A).", "f(A) :- q(A,B), p(B).",
     ]
     assert popper_program("NO SOLUTION\n") is None
+    # Newer versions start every line with the time.
+    timed = "\n".join(f"11.3s {line}" for line in output.splitlines())
+    assert popper_program(timed) == text
 
 
 def test_scored_program_renames_predicates_away_from_builtins():

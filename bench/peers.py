@@ -314,6 +314,9 @@ def _acc(s: Score | None) -> str:
 def _cost(o: Outcome) -> str:
     if o.run is None:
         return "–"
+    if o.run.timed_out:
+        # The killed child's own usage is lost with it: only the wall time is known.
+        return f"> {o.run.wall:.0f} s wall"
     return f"{o.run.cpu:.2f} s, {o.run.rss_mb:.0f} MB"
 
 
@@ -352,7 +355,9 @@ def checks(case: Case, n: int, ours: Outcome, foil6: Outcome, popper: Outcome | 
         out["CPU <= 3x FOIL 6 + 0.3 s"] = (
             ours.run.cpu <= 3 * foil6.run.cpu + 0.3 if measured and f6_measured else None
         )
-    out["memory <= 500 MB"] = ours.run.rss_mb <= MEMORY_MB if ours.run is not None else None
+    out["memory <= 500 MB"] = (
+        ours.run.rss_mb <= MEMORY_MB if ours.run is not None and not ours.run.timed_out else None
+    )
     if popper is not None and case.group in ("popper", "popper-examples"):
         p_measured = popper.run is not None and not popper.problem
         out[">= Popper at <= 1/10 CPU"] = (

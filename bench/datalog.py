@@ -215,7 +215,20 @@ def _child_env() -> dict[str, str]:
     return env
 
 
-def run_process(cmd: list[str], timeout: float = TIMEOUT, stdout=None, env=None) -> dict:
+#: Address space of a foilkit process (RLIMIT_AS): one that needs more fails with a
+#: MemoryError, reported as an error, instead of taking the shared machine down.
+FOILKIT_MEMORY = 12 << 30
+
+
+def _cap_memory() -> None:
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (FOILKIT_MEMORY, FOILKIT_MEMORY))
+
+
+def run_process(
+    cmd: list[str], timeout: float = TIMEOUT, stdout=None, env=None, capped: bool = False
+) -> dict:
     """Run `cmd`; wall seconds, CPU seconds and peak RSS (MB) of the process, its output."""
     import subprocess
 
@@ -226,6 +239,7 @@ def run_process(cmd: list[str], timeout: float = TIMEOUT, stdout=None, env=None)
         env=env if env is not None else _child_env(),
         stdout=stdout or subprocess.PIPE,
         stderr=subprocess.PIPE,
+        preexec_fn=_cap_memory if capped else None,
     )
     deadline = t0 + timeout
     while True:
@@ -257,7 +271,11 @@ def run_process(cmd: list[str], timeout: float = TIMEOUT, stdout=None, env=None)
 
 def run_child(args: list[str], timeout: float = TIMEOUT) -> dict:
     """`python -m bench.datalog --child ...`, its JSON answer under "result"."""
-    run = run_process([sys.executable, "-m", "bench.datalog", "--child", *args], timeout)
+    run = run_process(
+        [sys.executable, "-m", "bench.datalog", "--child", *args],
+        timeout,
+        capped=args[0] != "duckdb",
+    )
     if "out" in run:
         run["result"] = json.loads(run.pop("out"))
     return run
@@ -281,6 +299,7 @@ def run_cli(name: str) -> dict:
                 f"{w.output}({variables})",
             ],
             stdout=f,
+            capped=True,
         )
     if "cpu" in run:
         with open(out, "rb") as f:
@@ -299,7 +318,7 @@ def run_souffle(name: str, souffle: str, compiled: bool) -> dict:
     folder = data_dir(name)
     if not compiled:
         run = run_process(
-            [souffle, "-j1", "-F", str(folder), "-D", "-", str(folder / "program.dl")]
+            [souffle, "-j1", "-F", str(folder), "-D", str(folder), str(folder / "program.dl")]
         )
     else:
         exe = folder / "program-souffle"
@@ -307,7 +326,7 @@ def run_souffle(name: str, souffle: str, compiled: bool) -> dict:
             build = run_process([souffle, "-o", str(exe), str(folder / "program.dl")], 900)
             if "error" in build or "timeout" in build:
                 return build
-        run = run_process([str(exe), "-j1", "-F", str(folder), "-D", "-"])
+        run = run_process([str(exe), "-j1", "-F", str(folder), "-D", str(folder)])
     if "out" in run:
         run["result"] = {"count": _souffle_count(run.pop("out"))}
     return run
@@ -358,12 +377,12 @@ def _warm_up() -> None:
         marker.touch()
 
 
-def measure(name: str, souffle: str | None) -> dict[str, dict]:
+def measure(name: str, souffle: str | None, engines: tuple[str, ...]) -> dict[str, dict]:
     data_dir(name)
     _warm_up()
     runs: dict[str, dict] = {}
     for engine in ENGINES:
-        if engine.startswith("souffle") and not souffle:
+        if engine not in engines or (engine.startswith("souffle") and not souffle):
             runs[engine] = {"skipped": True}
         elif engine.startswith("souffle"):
             runs[engine] = run_souffle(name, souffle, engine == "souffle-compiled")
@@ -416,7 +435,9 @@ def _verdicts(name: str, runs: dict[str, dict]) -> list[str]:
     return out
 
 
-def bench_engines(names: list[str], souffle: str | None) -> tuple[list[str], list[str]]:
+def bench_engines(
+    names: list[str], souffle: str | None, engines: tuple[str, ...] = ENGINES
+) -> tuple[list[str], list[str]]:
     head = " | ".join(f"{TITLES[e]} CPU s" for e in ENGINES)
     mb = " | ".join(f"{TITLES[e]} MB" for e in ENGINES)
     lines = [
@@ -425,7 +446,7 @@ def bench_engines(names: list[str], souffle: str | None) -> tuple[list[str], lis
     ]
     notes, problems = [], []
     for name in names:
-        runs = measure(name, souffle)
+        runs = measure(name, souffle, engines)
         counts = {e: r["result"]["count"] for e, r in runs.items() if "result" in r}
         if len(set(counts.values())) > 1:
             problems.append(f"{name}: engines disagree on the answer count: {counts}")
@@ -463,13 +484,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="+", choices=sorted(_workloads()), help="workloads")
     parser.add_argument("--souffle", help="the souffle binary (default: souffle on PATH)")
     parser.add_argument("--out", type=Path, help="with --only: also write the table here")
+    parser.add_argument(
+        "--engines",
+        nargs="+",
+        choices=ENGINES,
+        default=ENGINES,
+        help="with --only: the engines to run",
+    )
     args = parser.parse_args(argv)
     souffle = args.souffle or shutil.which("souffle")
 
     names = args.only or list(_workloads())
     machine = _machine(souffle)
-    table, problems = bench_engines(names, souffle)
-    if args.only:
+    table, problems = bench_engines(names, souffle, tuple(args.engines))
+    if args.only or tuple(args.engines) != ENGINES:
         lines = table + [f"- problem: {p}" for p in problems]
         if args.out:
             command = " ".join(["python -m bench.datalog", *argv])

@@ -202,12 +202,16 @@ def andersen(seed: int, modules: int = 200, cross: float = 0.005) -> Facts:
 
 
 def unreachable(seed: int) -> Facts:
+    """30,000 nodes, 50,000 random edges, 20 of them from the root (node 0), so that
+    the root reaches the graph's giant component and misses the rest."""
     rng = np.random.default_rng(seed)
     nodes = 30_000
+    edges = rng.integers(0, nodes, size=(50_000, 2))
+    edges[:20, 0] = 0
     return {
         "node": np.arange(nodes, dtype=np.int64)[:, None],
         "root": np.zeros((1, 1), dtype=np.int64),
-        "edge": _unique(rng.integers(0, nodes, size=(50_000, 2))),
+        "edge": _unique(edges),
     }
 
 

@@ -41,7 +41,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "bench" / "_data" / "datalog"
 RESULTS = ROOT / "bench" / "results" / "datalog.md"
-TIMEOUT = 150.0
+TIMEOUT = 60.0
 
 
 def _workloads():

@@ -213,13 +213,15 @@ class FOIL:
         )
         self._trace.pass_("without recursion")
         flat = self._cover_and_prune(flat_problem, grow, test, max_clauses)
+        if self._out_of_time():
+            return flat
         best = (self._theory_cost(problem, flat, grow), flat)
         completion = self._completion(problem, flat, positives)
         lookups = [completion] if len(completion) == len(positives) else [completion, positives]
         recursive = False
         for known in lookups:
             # Errors are next to last in the cost, with or without its leading bits.
-            if known is positives and (recursive or best[0][-2] == 0):
+            if known is positives and (recursive or best[0][-2] == 0) or self._out_of_time():
                 break
             self._known, self._extend_known = known, known is completion
             problem.store.set_rows(problem.target, known)
@@ -239,7 +241,7 @@ class FOIL:
     def _cover_and_prune(self, problem: Problem, grow, test, max_clauses: int) -> list[Clause]:
         clauses = self._cover(problem, grow, test, max_clauses)
         if self.prune and self.mdl and self.prune_split == 0:
-            clauses = prune_theory(problem, clauses, grow)
+            clauses = prune_theory(problem, clauses, grow, self._out_of_time)
         if self._trace.level:
             cost = self._theory_cost(problem, clauses, grow)
             self._trace.theory("after pruning", [c.body for c in clauses], cost)
@@ -358,6 +360,8 @@ class FOIL:
             trial = without_literal(body, i, len(problem.head_types))
             if not trial:
                 continue
+            if self._out_of_time():
+                break
             score = errors(trial)
             if score <= current and terminates(trial):
                 body, choices, current = trial, choices[:i] + choices[i + 1 :], score

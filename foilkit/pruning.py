@@ -9,6 +9,7 @@ least fixpoint and must keep terminating (`foilkit.recursion`).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -28,12 +29,18 @@ def _errors(covered_by, bodies, is_pos) -> int:
         return -1
 
 
-def prune_theory(problem: Problem, clauses: list, grow: np.ndarray) -> list:
+def prune_theory(
+    problem: Problem,
+    clauses: list,
+    grow: np.ndarray,
+    out_of_time: Callable[[], bool] = lambda: False,
+) -> list:
     """Remove literals while that shortens the theory's total encoding, then clauses
     that are redundant or do not pay for themselves.
 
     A recursive theory is judged by its own least fixpoint, not by the
-    partial definition, so that a base case is never pruned away.
+    partial definition, so that a base case is never pruned away. When
+    `out_of_time()` turns true, the theory is returned as pruned so far.
     """
     tuples = problem.examples[grow]
     is_pos = problem.is_pos[grow]
@@ -71,7 +78,7 @@ def prune_theory(problem: Problem, clauses: list, grow: np.ndarray) -> list:
     def drop_clauses() -> None:
         # A clause goes when the theory does as well without it, or when it costs
         # more bits than listing the positives only it covers (FOIL's yardstick).
-        while clauses:
+        while clauses and not out_of_time():
             try:
                 full = covered_by(bodies)
             except FoilkitError:
@@ -79,6 +86,8 @@ def prune_theory(problem: Problem, clauses: list, grow: np.ndarray) -> list:
             errors = int((full != is_pos).sum())
             worst, worst_excess = None, 0.0
             for k in range(len(clauses)):
+                if out_of_time():
+                    return
                 try:
                     rest = covered_by(bodies[:k] + bodies[k + 1 :])
                 except FoilkitError:
@@ -105,6 +114,8 @@ def prune_theory(problem: Problem, clauses: list, grow: np.ndarray) -> list:
         for k in which:
             clause = clauses[k]
             for i in reversed(range(len(clause.body))):
+                if out_of_time():
+                    return
                 trial = without_literal(clause.body, i, len(problem.head_types))
                 if not trial:
                     continue

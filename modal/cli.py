@@ -1,16 +1,23 @@
 """`foilkit reproduce`: rerun the paper's experiments and write tables, figures and numbers.
 
     foilkit reproduce --out results/            # the paper's protocol (under 30 min, 2 cores)
-    foilkit reproduce --quick --out /tmp/quick   # a reduced protocol, about two minutes
+    foilkit reproduce --quick --out /tmp/quick   # a reduced protocol: ~65 s CPU, 2-4 min on 2 cores
     foilkit reproduce --jobs 1 --seed 3
 
-Writes table1.md, fig5.png, fig6.png, results.json and report.md to --out.
+Writes table1.md, fig5.png, fig6.png, results.json and report.md into a new
+folder beside --out, then swaps it in, so --out holds one complete run (the
+old one until the new one is done). Ctrl-C ends the workers at once and
+leaves --out as it was.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import shutil
 import sys
+import tempfile
+from pathlib import Path
 
 
 def _positive(text: str) -> int:
@@ -45,8 +52,10 @@ def register_reproduce(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--out", default="reproduce", metavar="DIR",
                         help="folder for the results (default: ./reproduce)")
     parser.add_argument("--quick", action="store_true",
-                        help="a reduced protocol (40 + 40 blocks) that runs every step in "
-                        "about two minutes")
+                        help="a reduced protocol to check the pipeline, not the paper's "
+                        "numbers: 40 training and 40 test blocks (one seed each), 5 orders, "
+                        "curves up to 40 blocks; about 65 s of CPU, 2 to 4 minutes wall on "
+                        "2 cores (measured: 63 s CPU, 111 s wall)")
     parser.add_argument("--jobs", type=_positive, default=None, metavar="N",
                         help="processes running orders and baselines side by side "
                         "(default: all cores)")
@@ -57,17 +66,56 @@ def register_reproduce(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run_reproduce)
 
 
+# What a folder may hold to be replaced by a new run: the files of an earlier one.
+_RUN_FILES = {"results.json", "table1.md", "report.md", "fig5.png", "fig6.png"}
+
+
+def _staging(out: Path) -> Path:
+    """A new folder beside --out for the run; --out is checked to be replaceable first."""
+    from modal import ModalError, report
+
+    if out.exists() and not out.is_dir():
+        raise ModalError(f"--out {out}: it is a file, not a folder")
+    if out.is_dir():
+        other = sorted(p.name for p in out.iterdir() if p.name not in _RUN_FILES)
+        if other:
+            raise ModalError(
+                f"--out {out}: the folder holds files that are not an earlier run's "
+                f"({', '.join(other[:3])}{' ...' if len(other) > 3 else ''}); give a new or "
+                "empty folder, or an earlier reproduce folder"
+            )
+    parent = report.prepare_folder(out.resolve().parent)
+    return Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.", suffix=".run"))
+
+
+def _swap_in(staged: Path, out: Path) -> None:
+    """Replace --out by the finished run: it holds one complete run, old or new."""
+    old = None
+    if out.exists():
+        old = staged.with_suffix(".old")
+        os.replace(out, old)
+    os.replace(staged, out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
 def run_reproduce(args: argparse.Namespace) -> int:
     from modal import experiment, report
 
-    report.prepare_folder(args.out)
+    out = Path(args.out)
     settings = (experiment.Settings.quick if args.quick else experiment.Settings.full)(args.seed)
-    progress = not args.quiet and sys.stderr.isatty()
-    if not args.quiet and experiment.model_class() is None:
-        print("foilkit reproduce: modal.model.ModalModel is not available; running the "
-              "baselines only", file=sys.stderr)
-    results = experiment.run(settings, jobs=args.jobs, progress=progress)
-    paths = report.write(results, args.out)
+    staged = _staging(out)
+    try:
+        progress = not args.quiet and sys.stderr.isatty()
+        if not args.quiet and experiment.model_class() is None:
+            print("foilkit reproduce: modal.model.ModalModel is not available; running the "
+                  "baselines only", file=sys.stderr)
+        results = experiment.run(settings, jobs=args.jobs, progress=progress)
+        names = [p.name for p in report.write(results, staged)]
+        _swap_in(staged, out)
+    finally:
+        shutil.rmtree(staged, ignore_errors=True)
+    paths = [out / name for name in names]
     if not args.quiet:
         print(f"wrote {', '.join(str(p) for p in paths)} in {results.seconds:.0f} s")
     for error in results.errors:

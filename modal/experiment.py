@@ -33,6 +33,8 @@ from __future__ import annotations
 
 import importlib
 import os
+import signal
+import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -545,11 +547,12 @@ def _execute(ctx: Context, tasks: list[tuple[str, tuple]], jobs: int, progress: 
                     done[kind, args] = _failed(kind, args, err)
                 bar.update()
             return done
-        with ProcessPoolExecutor(
+        pool = ProcessPoolExecutor(
             max_workers=min(jobs, len(tasks)), mp_context=get_context("spawn"),
             initializer=_init_worker, initargs=(ctx, 1),
-        ) as pool:
-            futures = {pool.submit(_FUNCS[kind], *args): (kind, args) for kind, args in tasks}
+        )
+        try:
+            futures = _submit_all(pool, tasks)
             for future in as_completed(futures):
                 kind, args = futures[future]
                 try:
@@ -557,9 +560,47 @@ def _execute(ctx: Context, tasks: list[tuple[str, tuple]], jobs: int, progress: 
                 except Exception as err:
                     done[kind, args] = _failed(kind, args, err)
                 bar.update()
+        except BaseException:
+            _stop(pool)
+            raise
+        pool.shutdown()
         return done
     finally:
         bar.close()
+
+
+def _submit_all(pool: ProcessPoolExecutor, tasks: list[tuple[str, tuple]]) -> dict:
+    """Submit every task from a thread that blocks Ctrl-C: the workers it starts inherit
+    the mask, so a Ctrl-C to the whole process group reaches only this process, which ends
+    them (each would print a traceback of its own); this thread stays free to take it."""
+    futures: dict = {}
+
+    def submit() -> None:
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            for kind, args in tasks:
+                futures[pool.submit(_FUNCS[kind], *args)] = (kind, args)
+        except RuntimeError:
+            pass  # the pool was shut down by an interrupt meanwhile
+
+    thread = threading.Thread(target=submit, name="submit", daemon=True)
+    thread.start()
+    thread.join()
+    return futures
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """End the workers now (an interrupt, a failed task), not after their running tasks."""
+    # The pool's own table (shutdown forgets it; a submit starting a worker meanwhile adds to it).
+    table = pool._processes or {}
+    pool.shutdown(wait=False, cancel_futures=True)
+    processes = list(table.values())
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(1)
+        if process.is_alive():
+            process.kill()
 
 
 def _failed(kind: str, args: tuple, err: Exception) -> dict[str, Any]:

@@ -1,0 +1,145 @@
+"""Bad input, part 4: interrupts and limits. Each test feeds one case and checks the outcome.
+
+Handled here:
+- `FOIL(time_limit=S)`: every phase checks the deadline (clause growing, clause pruning,
+  theory pruning, the later recursive passes) and returns within 1.2 x S + 1 s with the best
+  theory so far and `timed_out_` true;
+- Ctrl-C during `foilkit reproduce`, to the main process or to its whole process group:
+  it stops within 2 s, ends its workers, prints one line, exits 130 and leaves no output.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from foilkit import FOIL, FactBase, Task
+from foilkit import foil as foil_module
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def dag_task(n: int, p: float, seed: int = 0) -> Task:
+    """Reachability in a random DAG: `reach(X,Y)` for every path, closed-world negatives."""
+    rng = np.random.default_rng(seed)
+    edges = [(f"n{i}", f"n{j}") for i in range(n) for j in range(i + 1, n) if rng.random() < p]
+    succ: dict[str, list[str]] = {}
+    for a, b in edges:
+        succ.setdefault(a, []).append(b)
+    pos = set()
+    for i in range(n):
+        stack, seen = [f"n{i}"], set()
+        while stack:
+            for y in succ.get(stack.pop(), []):
+                if y not in seen:
+                    seen.add(y)
+                    stack.append(y)
+        pos |= {(f"n{i}", y) for y in seen}
+    bk = FactBase()
+    bk.add_tuples("edge", edges, arity=2)
+    return Task(bk, "reach", 2, pos=sorted(pos))
+
+
+def test_a_tiny_time_limit_returns_in_time_with_timed_out_set():
+    task = dag_task(60, 0.08)
+    limit = 0.05
+    start = time.perf_counter()
+    model = FOIL(time_limit=limit).fit(task)
+    assert time.perf_counter() - start <= 1.2 * limit + 1
+    assert model.timed_out_ and model.seconds_ <= 1.2 * limit + 1
+
+
+def test_the_deadline_stops_pruning_and_the_later_passes(monkeypatch):
+    """Time runs out the moment the first covering pass ends: nothing after it runs."""
+    task = dag_task(40, 0.1)
+    full = FOIL().fit(task)
+    assert not full.timed_out_ and len(full.theory_)
+    covers, original = [], FOIL._cover
+
+    def cover_then_expire(self, *args):
+        clauses = original(self, *args)
+        covers.append(len(clauses))
+        self._deadline = time.perf_counter() - 1
+        return clauses
+
+    monkeypatch.setattr(FOIL, "_cover", cover_then_expire)
+    pruned = []
+    real_prune = foil_module.prune_theory
+
+    def prune(problem, clauses, grow, out_of_time):
+        assert out_of_time()
+        pruned.append(len(clauses))
+        return real_prune(problem, clauses, grow, out_of_time)
+
+    monkeypatch.setattr(foil_module, "prune_theory", prune)
+    model = FOIL().fit(task)
+    assert model.timed_out_
+    assert len(covers) == 1, "the recursive passes ran after the deadline"
+    assert pruned == covers and len(model.theory_) == covers[0]
+
+
+# -- Ctrl-C during reproduce ----------------------------------------------------------
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+    except OSError:
+        return []
+    return [int(x) for x in text.split()]
+
+
+def _cmdline(pid: int) -> bytes:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return b""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
+@pytest.mark.parametrize("to_group", [False, True], ids=["main-process", "process-group"])
+def test_ctrl_c_during_reproduce_stops_at_once(tmp_path, to_group):
+    out = tmp_path / "run"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "foilkit.cli", "reproduce", "--quick", "--jobs", "2", "--quiet",
+         "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while len(_children(proc.pid)) < 3 and time.monotonic() < deadline:
+            assert proc.poll() is None, proc.communicate()
+            time.sleep(0.1)
+        workers = [pid for pid in _children(proc.pid) if b"spawn_main" in _cmdline(pid)]
+        assert len(workers) == 2, "the workers never started"
+        time.sleep(1.5)  # let them take tasks
+        sent = time.monotonic()
+        if to_group:
+            os.killpg(proc.pid, signal.SIGINT)
+        else:
+            proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=30)
+        took = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, stderr
+    assert took <= 2, f"took {took:.1f} s to stop"
+    assert stderr.strip().splitlines() == ["interrupted"] and stdout == ""
+    assert not any(_alive(w) for w in workers)
+    assert os.listdir(tmp_path) == []

@@ -13,6 +13,7 @@ nav:
       - 5. A modal action model of the room: tutorials/05-modal-model.md
       - 6. Reproducing the paper: tutorials/06-reproduce.md
   - File formats: formats.md
+  - Errors and exit codes: errors.md
   - API reference:
       - foilkit: api/foilkit.md
       - spatial: api/spatial.md

@@ -87,6 +87,14 @@ def read_background(path: Path, warnings: list[str], bias=None) -> FactBase:
         _load_prolog(engine, path, directives, prolog, datalog, facts, warnings)
         _attach(engine, facts, prolog, bias)
     rules = [it.item for it in datalog]
+    if not prolog:
+        from .undefined import declared, message, undefined
+
+        known = set(facts.predicates()) | declared(
+            it.item for it in directives if isinstance(it.item, Directive)
+        )
+        for key, clause in undefined(rules, known):
+            warnings.append(message(key, clause, f"{path}:{_line(text, clause)}"))
     if rules:
         from .datalog import evaluate
 

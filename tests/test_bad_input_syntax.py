@@ -9,7 +9,10 @@ Handled here:
   with a warning;
 - unquoted Unicode atoms (`père`) and a UTF-8 byte-order mark are read as SWI-Prolog reads
   them; a name with a non-ASCII uppercase start is an error suggesting quotes;
-- terms nested 5,000 deep or `X+X+...` 5,000 long: a ParseError saying how deep is too deep.
+- terms nested 5,000 deep or `X+X+...` 5,000 long: a ParseError saying how deep is too deep;
+- `X > 2` with X an atom: the standard order of terms (documented in docs/formats.md);
+- a body predicate defined nowhere: a warning naming it ("unknown procedure", as SWI-Prolog
+  says) from `foilkit datalog`, `learn` (rules of bk.pl) and `test` (the theory's body).
 """
 
 import pytest
@@ -92,3 +95,42 @@ def test_nesting_up_to_the_limit_is_read_and_used():
     assert parse_term(str(term)) == term
     got = evaluate("q(1).\np(Y) :- q(X), Y = " + "+".join(["X"] * MAX_DEPTH) + ".")
     assert [str(a) for a in got.atoms("p", 1)] == [f"p({MAX_DEPTH})"]
+
+
+# -- comparisons and unknown predicates -----------------------------------------------
+
+
+def test_an_atom_compared_with_a_number_goes_by_the_standard_order():
+    """The documented choice (docs/formats.md): numbers before atoms, never an error."""
+    got = evaluate("v(a). v(3). v(1). big(X) :- v(X), X > 2. small(X) :- v(X), \\+ (X > 2).")
+    assert sorted(str(a) for a in got.atoms("big", 1)) == ["big(3)", "big(a)"]
+    assert [str(a) for a in got.atoms("small", 1)] == ["small(1)"]
+
+
+def test_datalog_warns_of_a_body_predicate_defined_nowhere(tmp_path, capsys):
+    path = tmp_path / "u.pl"
+    path.write_text("e(a,b).\n:- dynamic q/1.\np(X) :- e(X,_), \\+ q(X).\nr(X) :- p(X), s(X,X).\n")
+    assert main(["datalog", str(path)]) == 0
+    out, err = capsys.readouterr()
+    assert out == "p(a).\n"
+    assert err.splitlines() == [
+        f"foilkit datalog: warning: {path}:4: unknown procedure s/2: no facts or rules define "
+        "it, so it is empty (called in r(X) :- p(X), s(X,X).)"
+    ]
+
+
+def test_learn_and_test_warn_of_a_body_predicate_defined_nowhere(tmp_path, capsys):
+    task = tmp_path / "t"
+    task.mkdir()
+    (task / "bk.pl").write_text(
+        "parent(a,b).\nparent(b,c).\ngp(X,Y) :- parent(X,Z), parnet(Z,Y).\n"
+    )
+    (task / "exs.pl").write_text("pos(grandparent(a,c)).\nneg(grandparent(a,b)).\n")
+    assert main(["learn", str(task)]) == 0
+    assert f"{task / 'bk.pl'}:3: unknown procedure parnet/2" in capsys.readouterr().err
+    theory = tmp_path / "th.pl"
+    theory.write_text("grandparent(A,B) :- parent(A,C), parnt(C,B).\n")
+    assert main(["test", str(theory), str(task)]) == 0
+    err = capsys.readouterr().err
+    assert f"foilkit test: warning: {theory}: unknown procedure parnt/2" in err
+    assert "parent/2" not in err.replace("parent(A,C)", "")

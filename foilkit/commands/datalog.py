@@ -148,6 +148,17 @@ def _matching(facts: FactBase, atom: Atom):
         yield rows
 
 
+def _warn_undefined(program, facts: FactBase, text: str, args: argparse.Namespace) -> None:
+    """One warning per body predicate that nothing defines (SWI-Prolog's "unknown procedure")."""
+    from ..undefined import declared, message, undefined
+
+    known = set(facts.predicates()) | declared(program.directives)
+    for key, clause in undefined(program.rules, known):
+        line = _rule_line(text, clause, args.dialect)
+        where = f"{args.file}:{line}" if line is not None else args.file
+        print(f"foilkit datalog: warning: {message(key, clause, where)}", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     from ..datalog import evaluate
     from ..fileio import read_text
@@ -162,6 +173,7 @@ def run(args: argparse.Namespace) -> int:
 
             facts = read_database(open_database(args.db))
         program = parse_program(text, filename=args.file, dialect=args.dialect, facts=facts)
+        _warn_undefined(program, facts, text, args)
         try:
             result = evaluate(program, facts, dialect=args.dialect, filename=args.file)
         except DatalogError as err:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -57,18 +58,33 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
+def _warn_undefined(theory, task: Task, where: str) -> None:
+    """One warning per body predicate the task's background does not have."""
+    from ..undefined import message, undefined
+
+    extra = 1 if theory.interpretations else 0
+    stored = [*task.background.predicates(), *task.background.externals]
+    known = {(name, arity - extra) for name, arity in stored}
+    known.add((task.target, task.arity))
+    for key, clause in undefined(theory.clauses + theory.helpers, known):
+        print(f"foilkit test: warning: {message(key, clause, where)}", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     from ..theory import Theory
 
     theory = Theory.load(args.theory)
     target = f"{theory.target}/{theory.arity}"
     path = Path(args.path)
-    if path.is_dir() and not (path / "exs.pl").exists() and (path / "test").is_dir():
-        score = theory.score(read_task_directory(path / "test", target=target))
-    elif path.is_dir():
-        score = theory.score(read_task_directory(path, target=target))
+    if path.is_dir():
+        held_out = not (path / "exs.pl").exists() and (path / "test").is_dir()
+        split = path / "test" if held_out else path
+        task = read_task_directory(split, target=target)
+        _warn_undefined(theory, task, args.theory)
+        score = theory.score(task)
     else:
         (task,) = read_tasks(path, target=target)
+        _warn_undefined(theory, task, args.theory)
         score = test_score(theory, task)
         if score is None:
             raise TaskError(f"{path}: no test cases for {target}")

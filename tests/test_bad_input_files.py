@@ -186,12 +186,13 @@ def test_repr_counts_clauses_in_the_singular():
     assert repr(Theory([], "p", 1)) == "<Theory p/1: 0 clauses>"
 
 
-# Comparison symbols are not predicate names: `<` with one argument is no atom.
-names = st.text(min_size=1, max_size=8).filter(lambda name: name not in COMPARISONS)
+names = st.text(min_size=1, max_size=8)
+# A comparison's name (`<`) makes an atom a comparison, not a predicate of a clause.
+predicates = names.filter(lambda n: n not in COMPARISONS)
 
 
 @settings(max_examples=200, deadline=None)
-@given(names, names, names)
+@given(predicates, predicates, names)
 def test_theory_files_round_trip_every_name(target, pred, constant):
     clause = Clause(
         Atom(target, (Var("A"),)),

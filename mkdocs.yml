@@ -12,6 +12,7 @@ nav:
       - 4. From a scene to spatial facts: tutorials/04-spatial-facts.md
       - 5. A modal action model of the room: tutorials/05-modal-model.md
       - 6. Reproducing the paper: tutorials/06-reproduce.md
+      - 9. Background knowledge only Prolog can run: tutorials/09-prolog-background.md
   - File formats: formats.md
   - API reference:
       - foilkit: api/foilkit.md

@@ -123,7 +123,7 @@ def _refused(clause: Clause, where: str) -> DatalogError | None:
 # ---------------------------------------------------------------- statements --
 
 
-def _top_level_if(statement: str) -> int:
+def neck(statement: str) -> int:
     """Offset of the `:-` that separates head and body (outside brackets and quotes)."""
     depth, i, n = 0, 0, len(statement)
     while i < n:
@@ -154,7 +154,7 @@ def _statements(text: str, path: Path, facts: FactBase) -> list[_Item]:
         try:
             program = parse_program(statement, filename=str(path), facts=facts)
         except ParseError as err:
-            at = _top_level_if(statement)
+            at = neck(statement)
             if at == 0:
                 out.append(_Item(line, None, statement))
                 continue

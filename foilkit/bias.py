@@ -23,6 +23,7 @@ declaration missing its `).`) is a ParseError at its line.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +34,7 @@ from .task import Key, count, format_keys, listing
 from .terms import Clause, Compound, Const, Term
 
 _LIMITS = ("max_vars", "max_body", "max_clauses")
+_TRAILING_COMMA = re.compile(r",\s*\)\s*\)(?=\s*\.\Z)")
 # Statements longer than this are cut in warnings.
 _SHOWN_CHARS = 60
 
@@ -127,14 +129,18 @@ def read_bias(path: str | Path) -> Bias:
 
 def parse_bias(text: str, filename: str = "bias.pl") -> Bias:
     """The declarations of bias text; a malformed declaration is a `TaskError`."""
+    from .background import neck
     from .parser import parse_program
 
     bias = Bias(filename=filename)
     for line, statement in statements(text):
+        # The solver's tuples may end with a comma: Popper's `type(p,(ex,agent,)).`
+        statement = _TRAILING_COMMA.sub("))", statement)
         try:
             items = parse_program(statement).items
         except ParseError:
-            if not statement.startswith(":-"):
+            # A rule (`bad_body(P,V) :- ..., V0 != 0.`) is the solver's, like a constraint.
+            if neck(statement) < 0:
                 # Parsed again in place, so the error points into the file.
                 parse_program("\n" * (line - 1) + statement, filename=filename)
             bias.ignored.append((line, statement))

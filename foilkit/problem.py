@@ -165,6 +165,11 @@ def build_problem(
     """The learner's view of `task`: examples interned, types and signatures fixed."""
     fb: FactBase = task.background
     hidden = bool(task.interpretations)
+    if fb.externals:
+        # The learner reads its recursive literals FOIL's way, through the examples; only
+        # a finished theory is run by Prolog (Theory.covers on the task's own facts).
+        fb = fb.copy()
+        fb.prolog_recursion = False
     store = Store(fb)
     target = _shift(task.key, hidden)
     pos = store.intern(task.pos, target[1])

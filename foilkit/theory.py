@@ -290,7 +290,8 @@ class Theory:
                 out |= body_covers(store, tuples, plan)
             return out
         external = store.facts.externals
-        if not self.interpretations and any(lit.key in external for p in self._plans for lit in p):
+        uses = any(lit.key in external for plan in self._plans for lit in plan)
+        if uses and not self.interpretations and getattr(store.facts, "prolog_recursion", True):
             # Recursion through Prolog predicates binds outputs no table holds: Prolog runs it.
             from .external import covers_in_prolog
 

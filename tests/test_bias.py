@@ -104,3 +104,16 @@ def test_read_bias_names_the_file(tmp_path):
 def test_unreadable_bias_is_a_task_error(tmp_path):
     with pytest.raises(TaskError, match="cannot read"):
         read_bias(tmp_path / "bias.pl")
+
+
+def test_popper_solver_rules_and_trailing_commas_are_read():
+    # Popper's bias files are clingo programs: rules in its syntax are the solver's,
+    # and a tuple may end with a comma.
+    bias = parse_bias(
+        "type(p,(ex,agent,)).\n"
+        "bad_body(in, Vars):-\n    vars(_, Vars),\n    Vars = (V0,_,_),\n    V0 != 0.\n"
+        "head_pred(f,1).\n"
+    )
+    assert bias.types == {"p": (("ex", "agent"), 1)}
+    assert bias.heads == {("f", 1): 6}
+    assert "line 2 'bad_body(in, Vars):-" in bias.warning()

@@ -23,6 +23,7 @@ from hypothesis import strategies as st
 from foilkit import Atom, Clause, Const, FileError, FoilkitError, Literal, Var, parse_clause
 from foilkit.cli import main
 from foilkit.fileio import atomic_write, read_text
+from foilkit.terms import COMPARISONS
 from foilkit.theory import Theory
 
 BK = "".join(f"parent({a},{b}).\n" for a, b in [("ann", "bob"), ("bob", "cid"), ("cid", "dan"),
@@ -185,7 +186,8 @@ def test_repr_counts_clauses_in_the_singular():
     assert repr(Theory([], "p", 1)) == "<Theory p/1: 0 clauses>"
 
 
-names = st.text(min_size=1, max_size=8)
+# Not `<`, `=`...: as a predicate those are comparisons, with rules of their own.
+names = st.text(min_size=1, max_size=8).filter(lambda name: name not in COMPARISONS)
 
 
 @settings(max_examples=200, deadline=None)

@@ -297,8 +297,13 @@ _NOT_GOALS = {
 def _goal_error(chunk: str, start: str, base: int, source: _Source, term: object) -> ParseError:
     """Locate a term that cannot be a goal by re-parsing `chunk` into a tree with positions."""
     from lark import Tree
+    from lark.exceptions import UnexpectedInput
 
-    tree = build_tree_parser().parse(chunk, start=start)
+    try:
+        tree = build_tree_parser().parse(chunk, start=start)
+    except UnexpectedInput:
+        # The positional parser wants the item's final '.', which the end of a text may lack.
+        return source.error(f"{term} is not a goal; expected an atom or a comparison", base)
     for node in tree.iter_subtrees_topdown():
         child = node.children[0] if node.data == "term_goal" else None
         if isinstance(child, Tree) and child.data in _NOT_GOALS:

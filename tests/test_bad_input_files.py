@@ -23,6 +23,7 @@ from hypothesis import strategies as st
 from foilkit import Atom, Clause, Const, FileError, FoilkitError, Literal, Var, parse_clause
 from foilkit.cli import main
 from foilkit.fileio import atomic_write, read_text
+from foilkit.terms import COMPARISONS
 from foilkit.theory import Theory
 
 BK = "".join(f"parent({a},{b}).\n" for a, b in [("ann", "bob"), ("bob", "cid"), ("cid", "dan"),
@@ -186,10 +187,12 @@ def test_repr_counts_clauses_in_the_singular():
 
 
 names = st.text(min_size=1, max_size=8)
+# A comparison's name (`<`) makes an atom a comparison, not a predicate of a clause.
+predicates = names.filter(lambda n: n not in COMPARISONS)
 
 
 @settings(max_examples=200, deadline=None)
-@given(names, names, names)
+@given(predicates, predicates, names)
 def test_theory_files_round_trip_every_name(target, pred, constant):
     clause = Clause(
         Atom(target, (Var("A"),)),

@@ -637,3 +637,9 @@ def test_plain_rules_are_read_without_importing_lark():
         "assert len(p) == 2 and 'lark' not in sys.modules, sorted(sys.modules)\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.parametrize("text", [":-0", ":- 0", "p :- 1"])
+def test_a_number_as_a_goal_without_a_final_dot_is_a_parse_error(text):
+    with pytest.raises(ParseError, match="is not a goal"):
+        parse_program(text)

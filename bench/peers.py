@@ -531,7 +531,8 @@ def main(argv: list[str] | None = None) -> int:
         "file's test cases), then CPU seconds (user + system, whole process, Python start "
         "included) and peak RSS. A `.d` file with several targets is one process and "
         "its accuracies are pooled over its targets' examples. Tuples with a missing "
-        "value `?` (crx) are not examples for any system: foilkit's reader drops them.",
+        "value `?` (crx) are left out of every system's score (foilkit's reader drops "
+        "them; FOIL 6 learns from the file as it is).",
         "",
         *sections,
         *(startup_section(startup, args.startup_repeats) if startup else []),

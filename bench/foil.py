@@ -1,7 +1,7 @@
 """Benchmark of FOIL: learning time on the shared ILP tasks, their 10x and 100x versions,
 and the FOIL 6 sample files.
 
-    python -m bench.foil [--repeats 5] [--noise-seeds 10] [--data /work/shared/data]
+    python -m bench.foil [--repeats 5] [--noise-seeds 10] [--data ../shared/data]
                          [--out bench/results/foil.md]
 
 Targets (issue 3): each shared task under 0.5 s of learning; a 10x version of
@@ -65,7 +65,7 @@ NOTES = """## Notes
   (up to 25 s and 66 s earlier in this session): their time is theory
   pruning, mostly trials that leave a head variable unbound, which the
   Datalog engine refuses, so the theory is evaluated top-down with calls
-  over the whole active domain (`results/foil_noise_speed.md`).
+  over the whole active domain (`python -m bench.foil_noise_speed`).
 """
 
 
@@ -133,6 +133,10 @@ def foil6_rows(data: Path, repeats: int):
             sum(sizes), verdict(sum(cpus) < 10 * FOIL6_SECONDS),
         ))
     return rows
+
+
+# The project's shared data sits beside the checkout, in ../shared.
+SHARED_DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 
 
 def flip_labels(task: Task, fraction: float, seed: int) -> Task:
@@ -218,7 +222,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--noise-seeds", type=int, default=10)
-    parser.add_argument("--data", type=Path, default=Path("/work/shared/data"))
+    parser.add_argument("--data", type=Path, default=SHARED_DATA)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "foil.md")
     args = parser.parse_args(argv)
     started = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")

@@ -52,7 +52,7 @@ from foilkit.parser import parse_program
 from foilkit.task import Task, read_tasks
 
 ROOT = Path(__file__).resolve().parents[1]
-DATA = Path("/work/shared/data")
+DATA = ROOT.parent / "shared" / "data"
 SMALL = 1000  # examples: the "small file" CPU target applies up to here
 MEMORY_MB = 500
 SCALE = 100

@@ -115,7 +115,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--jobs", type=int, default=None)
-    parser.add_argument("--out", type=Path, default=Path("/tmp/bench_reproduce"))
+    parser.add_argument("--out", type=Path, default=Path("bench_reproduce_run"),
+                        help="folder for the run's files (relative to the working directory)")
     parser.add_argument("--from", dest="source", type=Path, default=None,
                         help="read DIR/results.json of a finished run instead of running")
     parser.add_argument("--results", type=Path, default=Path("bench/results/reproduce.md"))

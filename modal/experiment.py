@@ -589,8 +589,18 @@ def _submit_all(pool: ProcessPoolExecutor, tasks: list[tuple[str, tuple]]) -> di
     return futures
 
 
+# The manager threads of pools ended by `_stop`, kept to the end of the process. A
+# thread object dropped as its thread finishes takes the last reference to the pool's
+# queues with it, in a thread the interpreter may freeze at exit between unlinking a
+# semaphore and telling multiprocessing's resource tracker, which then warns on stderr
+# of a leak. Kept, the semaphores are released by multiprocessing's exit handler in the
+# main thread.
+_STOPPED: list = []
+
+
 def _stop(pool: ProcessPoolExecutor) -> None:
     """End the workers now (an interrupt, a failed task), not after their running tasks."""
+    _STOPPED.append(pool._executor_manager_thread)
     # The pool's own table (shutdown forgets it; a submit starting a worker meanwhile adds to it).
     table = pool._processes or {}
     pool.shutdown(wait=False, cancel_futures=True)

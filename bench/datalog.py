@@ -59,22 +59,25 @@ def data_dir(name: str) -> Path:
         return folder
     import numpy as np
 
+    from foilkit.fileio import atomic_write
+
     w = _workloads()[name]
     folder.mkdir(parents=True, exist_ok=True)
     facts = w.facts()
-    with open(folder / "program.pl.tmp", "w") as pl:
-        for rel, rows in facts.items():
-            header = ",".join(f"c{i}" for i in range(rows.shape[1]))
-            np.savetxt(
-                folder / f"{rel}.csv", rows, fmt="%d", delimiter=",", header=header, comments=""
-            )
-            np.savetxt(folder / f"{rel}.facts", rows, fmt="%d", delimiter="\t")
-            args = ",".join(["%d"] * rows.shape[1])
-            np.savetxt(pl, rows, fmt=f"{rel}({args}).")
-            np.savetxt(folder / f"{rel}.pl", rows, fmt=f"{rel}({args}).")
-        pl.write(w.rules)
+    for rel, rows in facts.items():
+        header = ",".join(f"c{i}" for i in range(rows.shape[1]))
+        np.savetxt(folder / f"{rel}.csv", rows, fmt="%d", delimiter=",", header=header, comments="")
+        np.savetxt(folder / f"{rel}.facts", rows, fmt="%d", delimiter="\t")
+        np.savetxt(folder / f"{rel}.pl", rows, fmt=f"{rel}({','.join(['%d'] * rows.shape[1])}).")
     (folder / "program.dl").write_text(w.souffle())
-    os.replace(folder / "program.pl.tmp", folder / "program.pl")
+
+    def program(out) -> None:
+        for rel, rows in facts.items():
+            np.savetxt(out, rows, fmt=f"{rel}({','.join(['%d'] * rows.shape[1])}).")
+        out.write(w.rules.encode("utf-8"))
+
+    # program.pl comes last and whole: its presence marks a complete folder.
+    atomic_write(folder / "program.pl", program, what="workload program")
     return folder
 
 

@@ -2,7 +2,8 @@
 
 `read_text` reads a UTF-8 text file (a byte-order mark is dropped) and fails
 on the first NUL byte or invalid sequence, so a binary file is refused after
-one block, not after reading it whole. `atomic_write` writes a whole file or
+one block, not after reading it whole; `text_blocks` gives the same text in
+blocks cut at line ends, for readers that stream a big file. `atomic_write` writes a whole file or
 nothing: a temporary file beside the target, flushed to disk, given the mode
 the umask allows (as `open` would), then renamed over the target; on any
 failure the temporary file is removed and the old file stays as it was.
@@ -22,13 +23,13 @@ from __future__ import annotations
 import codecs
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO
 
 from .errors import FileError, FoilkitError
 
-__all__ = ["atomic_write", "read_text", "check_writable"]
+__all__ = ["atomic_write", "read_text", "text_blocks", "check_writable"]
 
 _CHUNK = 1 << 20  # bytes read at a time: a binary file fails within the first megabyte
 
@@ -39,37 +40,55 @@ def _reason(err: OSError) -> str:
     return err.strerror or str(err)
 
 
-def read_text(
-    path: str | os.PathLike, *, error: type[FoilkitError] = FileError, what: str = ""
-) -> str:
-    """The text of a UTF-8 file; `error` naming `path` if it is missing or not text."""
+def text_blocks(
+    path: str | os.PathLike,
+    *,
+    size: int = _CHUNK,
+    error: type[FoilkitError] = FileError,
+    what: str = "",
+) -> Iterator[str]:
+    """The text of a UTF-8 file in blocks of about `size` characters, each ending
+    at a line end (the last may not); `error` naming `path` if it is missing or
+    not text. A big file is never held whole; a binary one fails on its first block."""
     shown = os.fspath(path)
     decoder = codecs.getincrementaldecoder("utf-8-sig")()
-    parts: list[str] = []
     offset = 0
+    pending = ""
     try:
         with open(path, "rb") as f:
-            while chunk := f.read(_CHUNK):
+            while chunk := f.read(size):
                 nul = chunk.find(b"\0")
                 if nul >= 0:
                     raise error(
                         f"{shown}: not a text file (a NUL byte at byte {offset + nul + 1})"
                     )
                 try:
-                    parts.append(decoder.decode(chunk))
+                    text = pending + decoder.decode(chunk)
                 except UnicodeDecodeError as err:
                     raise error(
                         f"{shown}: not a text file (byte {offset + err.start + 1} is not "
                         f"UTF-8: {err.reason}); save it as UTF-8"
                     ) from None
                 offset += len(chunk)
-            parts.append(decoder.decode(b"", final=True))
+                cut = text.rfind("\n") + 1
+                pending = text[cut:]
+                if cut:
+                    yield text[:cut]
+            pending += decoder.decode(b"", final=True)
     except UnicodeDecodeError as err:
         raise error(f"{shown}: not a text file (it ends inside a UTF-8 sequence: "
                     f"{err.reason})") from None
     except OSError as err:
         raise error(f"{shown}: cannot read{' ' + what if what else ''}: {_reason(err)}") from None
-    return "".join(parts)
+    if pending:
+        yield pending
+
+
+def read_text(
+    path: str | os.PathLike, *, error: type[FoilkitError] = FileError, what: str = ""
+) -> str:
+    """The text of a UTF-8 file; `error` naming `path` if it is missing or not text."""
+    return "".join(text_blocks(path, error=error, what=what))
 
 
 def check_writable(

@@ -504,8 +504,10 @@ def _tuple(values, where: str) -> str:
 
 
 def write_foil6(task: Task, path: str | Path) -> None:
-    """Write `format_foil6(task)` to `path`."""
-    Path(path).write_text(format_foil6(task), encoding="utf-8")
+    """Write `format_foil6(task)` to `path` atomically (foilkit.fileio.atomic_write)."""
+    from .fileio import atomic_write
+
+    atomic_write(path, format_foil6(task), error=TaskError, what="FOIL 6 file")
 
 
 def _unique(examples: list[tuple]) -> list[tuple]:

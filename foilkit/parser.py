@@ -49,6 +49,7 @@ from .errors import ParseError
 from .facts import FactBase
 from .fastfacts import DIALECTS, Dialect, FastPathMiss, block_clauses, load_block
 from .fastrules import plain_clause
+from .fileio import text_blocks
 from .grammar import (
     STARTS,
     BadToken,
@@ -606,20 +607,28 @@ def _load(facts: FactBase, text: str, filename: str | None, dialect: str, first_
     pending.flush(facts)
 
 
-def _load_stream(facts: FactBase, f: IO[str], filename: str | None, dialect: str) -> None:
-    """Load an open file block by block, so that a big file of plain facts is
-    never held whole in memory; from the first block that is not uniform on,
-    the rest of the file is read at once and parsed as text."""
-    line = 1
+def _stream_blocks(f: IO[str]) -> Iterator[str]:
+    """An open text file in blocks of about _BLOCK characters cut at line ends."""
     while block := f.read(_BLOCK):
         if not block.endswith("\n"):
             block += f.readline()
+        yield block
+
+
+def _load_blocks(
+    facts: FactBase, blocks: Iterator[str], filename: str | None, dialect: str
+) -> None:
+    """Load a file block by block, so that a big file of plain facts is never
+    held whole in memory; from the first block that is not uniform on, the
+    rest of the file is read at once and parsed as text."""
+    line = 1
+    for block in blocks:
         try:
             taken = load_block(block, DIALECTS[dialect], facts, uniform=True)
         except FastPathMiss:
             taken = False
         if not taken:
-            _load(facts, block + f.read(), filename, dialect, line)
+            _load(facts, block + "".join(blocks), filename, dialect, line)
             return
         line += block.count("\n")
 
@@ -637,7 +646,8 @@ def read_facts(
     open text file, or the text itself. Directives are skipped; a rule or a
     fact with variables or compound arguments is a ParseError, since a fact
     base holds constants only (use `parse_program(text, facts=fb)` for files
-    that mix facts and rules).
+    that mix facts and rules). A path that is missing or not UTF-8 text is a
+    FileError (foilkit.fileio.text_blocks).
 
     >>> fb = read_facts("edge(a,b).\\nedge(b,c).\\n")
     >>> fb.relation("edge", 2).shape
@@ -647,13 +657,15 @@ def read_facts(
         raise ValueError(f"dialect must be 'prolog' or 'souffle', not {dialect!r}")
     facts = factbase if factbase is not None else FactBase()
     if hasattr(source, "read"):
-        _load_stream(facts, source, filename or getattr(source, "name", None), dialect)
+        _load_blocks(
+            facts, _stream_blocks(source), filename or getattr(source, "name", None), dialect
+        )
     elif isinstance(source, os.PathLike) or not (
         "\n" in source or "(" in source or not source.strip()
     ):
         path = os.fspath(source)
-        with open(path, encoding="utf-8-sig") as f:
-            _load_stream(facts, f, filename or path, dialect)
+        blocks = text_blocks(path, size=_BLOCK, what="facts")
+        _load_blocks(facts, blocks, filename or path, dialect)
     else:
         _load(facts, source, filename, dialect, 1)
     return facts

@@ -26,7 +26,6 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 
 import numpy as np
 
@@ -341,16 +340,10 @@ class Dynamics:
     @classmethod
     def load(cls, path: str | os.PathLike) -> Dynamics:
         """Read a file written by `save`; ModalError if it is missing or damaged."""
+        from foilkit.fileio import read_text
+
         source = os.fspath(path)
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise ModalError(f"cannot read dynamics file {source!r}: no such file") from None
-        except UnicodeDecodeError:
-            raise ModalError(f"{source}: not a dynamics file (not UTF-8 text)") from None
-        except OSError as err:
-            raise ModalError(f"cannot read dynamics file {source!r}: {err.strerror or err}"
-                             ) from None
+        text = read_text(path, error=ModalError, what="dynamics file")
         try:
             doc = json.loads(text)
         except json.JSONDecodeError as err:

@@ -123,6 +123,33 @@ def test_a_failing_writer_keeps_the_old_file(tmp_path):
     assert path.read_text() == "old" and os.listdir(tmp_path) == ["a.txt"]
 
 
+def _no_space(fd):
+    raise OSError(28, "No space left on device")
+
+
+def test_a_failed_theory_or_foil6_save_keeps_the_old_file(tmp_path, monkeypatch):
+    from foilkit import TaskError
+    from foilkit.foil6 import read_foil6, write_foil6
+
+    theory, d_file = tmp_path / "t.pl", tmp_path / "t.d"
+    theory.write_text("old theory")
+    d_file.write_text("old foil6")
+    tasks = read_foil6(_member_file(tmp_path))
+    monkeypatch.setattr(os, "fsync", _no_space)
+    with pytest.raises(FileError, match=r"t.pl: No space left"):
+        Theory([parse_clause("p(X) :- q(X).")], "p", 1).save(theory)
+    with pytest.raises(TaskError, match=r"cannot write FOIL 6 file .*t.d: No space left"):
+        write_foil6(tasks[0], d_file)
+    assert theory.read_text() == "old theory" and d_file.read_text() == "old foil6"
+    assert sorted(os.listdir(tmp_path)) == ["member.d", "t.d", "t.pl"]
+
+
+def _member_file(folder):
+    path = folder / "member.d"
+    path.write_text("E: a, b.\nL: *nil, [a], [b].\n\nmember(E, L)\na, [a]\n.\n")
+    return path
+
+
 def test_theory_save_onto_a_directory_is_a_named_error(tmp_path):
     with pytest.raises(FileError, match="it is a directory"):
         Theory([], "p", 1).save(tmp_path)

@@ -126,7 +126,7 @@ def test_a_failed_save_keeps_the_old_file(room, tmp_path, monkeypatch):
 
 def test_damaged_files(room, tmp_path):
     dyn = room[0]
-    with pytest.raises(ModalError, match="no such file"):
+    with pytest.raises(ModalError, match="missing.json: cannot read dynamics file: No such file"):
         Dynamics.load(tmp_path / "missing.json")
     with pytest.raises(ModalError, match="no such directory"):
         dyn.save(tmp_path / "nowhere" / "room.json")
@@ -155,7 +155,7 @@ def test_damaged_files(room, tmp_path):
         Dynamics.load(swapped)
     binary = tmp_path / "binary.json"
     binary.write_bytes(b"\xff\xfe\x00")
-    with pytest.raises(ModalError, match="not UTF-8"):
+    with pytest.raises(ModalError, match="binary.json: not a text file"):
         Dynamics.load(binary)
 
 
@@ -275,7 +275,7 @@ def test_rollout_command_bad_input(room, tmp_path):
         rollout_command(model, "--start", "box-left/wall-right:x", "--out", out)
     with pytest.raises(PhysicsError, match="unknown configuration"):
         rollout_command(model, "--start", "box-left/wal-right:3", "--out", out)
-    with pytest.raises(ModalError, match="no such file"):
+    with pytest.raises(ModalError, match="No such file"):
         rollout_command(str(tmp_path / "none.json"), "--start", "box-left/wall-right:3",
                         "--out", out)
     room[2].save(tmp_path / "test.npz")

@@ -7,6 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from foilkit import FactBase, ParseError
+from foilkit.errors import FileError
 from foilkit.parser import parse_atom, parse_clause, parse_program, parse_term, read_facts
 from foilkit.terms import Atom, Clause, Compound, Const, Directive, ListTerm, Literal, Program, Var
 
@@ -287,8 +288,29 @@ def test_read_facts_refuses_non_ground():
 
 
 def test_read_facts_missing_file(tmp_path):
-    with pytest.raises(FileNotFoundError):
+    with pytest.raises(FileError, match="nope.pl: cannot read facts: No such file"):
         read_facts(str(tmp_path / "nope.pl"))
+
+
+@pytest.mark.parametrize("data", [b"e(a).\n\xff\n", b"e(a).\n\0\n"])
+def test_read_facts_binary_file_is_a_file_error(tmp_path, data):
+    path = tmp_path / "bin.pl"
+    path.write_bytes(data)
+    with pytest.raises(FileError, match="bin.pl: not a text file"):
+        read_facts(path)
+
+
+def test_read_facts_streams_blocks_with_true_line_numbers(tmp_path, monkeypatch):
+    import foilkit.parser as parser_module
+
+    monkeypatch.setattr(parser_module, "_BLOCK", 64)
+    path = tmp_path / "big.pl"
+    path.write_text("\ufeff" + "e(a,b).\n" * 40 + "e(a b).\n", encoding="utf-8")
+    with pytest.raises(ParseError, match=r"big.pl:41:"):
+        read_facts(path)
+    good = tmp_path / "good.pl"
+    good.write_text("".join(f"e(a,{i}).\n" for i in range(40)) + "e(c,d).", encoding="utf-8")
+    assert read_facts(good).relation("e", 2).shape == (41, 2)
 
 
 def test_fast_path_misses_fall_back_to_grammar_with_position():

@@ -225,20 +225,15 @@ class _Clause:
         clause, schema = self.clause, self.writer.schema
         positives = [lit for lit in clause.body if not lit.negated and not lit.atom.is_comparison]
         # Variables made equal by `X = Y` share one source; `X = c` fixes one to a constant.
-        for lit in clause.body:
-            atom = lit.atom
-            if lit.negated or atom.pred != "=":
-                continue
-            left, right = atom.args
+        equalities = [lit.atom.args for lit in clause.body
+                      if not lit.negated and lit.atom.pred == "="]
+        for left, right in equalities:
             if isinstance(left, Var) and isinstance(right, Var):
                 a, b = self.find(left), self.find(right)
                 if a != b:
                     self.parent[b] = a
-        for lit in clause.body:
-            atom = lit.atom
-            if lit.negated or atom.pred != "=":
-                continue
-            left, right = atom.args
+        # After every union, so a constant lands on its variable's final source.
+        for left, right in equalities:
             if isinstance(right, Var) and isinstance(left, Const):
                 left, right = right, left
             if isinstance(left, Var) and isinstance(right, Const):

@@ -12,8 +12,12 @@ nav:
       - 4. From a scene to spatial facts: tutorials/04-spatial-facts.md
       - 5. A modal action model of the room: tutorials/05-modal-model.md
       - 6. Reproducing the paper: tutorials/06-reproduce.md
+      - 7. Tables in, rules out as SQL: tutorials/07-tables.md
+      - 8. Rolling the model forward: planning: tutorials/08-planning.md
       - 9. Background knowledge only Prolog can run: tutorials/09-prolog-background.md
   - File formats: formats.md
+  - FOIL 6 and foilkit: foil6.md
+  - Scaling: scaling.md
   - Errors and exit codes: errors.md
   - API reference:
       - foilkit: api/foilkit.md

@@ -119,3 +119,11 @@ def test_reference_is_what_the_docstrings_generate(key):
             raise
         pytest.skip(f"{key} needs {err.name}, of an extra that is not installed")
     assert (API / f"{key}.md").read_text(encoding="utf-8") == page
+
+
+def test_every_page_is_in_the_site_navigation() -> None:
+    # mkdocs only warns of a page left out of `nav`; the reader of the site never finds it.
+    nav = set(re.findall(r":\s*(\S+\.md)\s*$", (ROOT / "mkdocs.yml").read_text(), re.M))
+    pages = {str(p.relative_to(ROOT / "docs")) for p in (ROOT / "docs").rglob("*.md")}
+    assert pages - nav == set(), "pages missing from mkdocs.yml's nav"
+    assert nav - pages == set(), "nav names pages that do not exist"

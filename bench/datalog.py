@@ -338,6 +338,14 @@ def run_souffle(name: str, souffle: str, compiled: bool) -> dict:
 # -- the report --------------------------------------------------------------------------
 
 
+def _cached_souffle() -> str | None:
+    """Soufflé as ../shared/reference/peers.md builds it, in the peers' cache folder."""
+    from bench.peer_systems import CACHE
+
+    binary = CACHE / "souffle" / "bin" / "souffle"
+    return str(binary) if binary.exists() else None
+
+
 def _machine(souffle: str | None) -> str:
     # Versions from the metadata: importing the engines here would grow this process,
     # and Linux reports a child's peak RSS as at least its parent's size at the fork.
@@ -351,7 +359,9 @@ def _machine(souffle: str | None) -> str:
     peer = "Soufflé: not found"
     if souffle:
         text = subprocess.run([souffle, "--version"], capture_output=True, text=True).stdout
-        peer = "Soufflé " + (text.strip().splitlines() or ["?"])[0].replace("Version: ", "")
+        # Soufflé frames its version between lines of dashes.
+        line = next((x for x in text.splitlines() if x.startswith("Version:")), "Version: ?")
+        peer = "Soufflé " + line.removeprefix("Version:").strip()
     return (
         f"{datetime.now(UTC):%Y-%m-%d %H:%M} UTC; {os.cpu_count()} cores (`nproc`), "
         f"{mem} RAM (`free -h`); Python {platform.python_version()}, numpy {version('numpy')}, "
@@ -485,7 +495,9 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="+", choices=sorted(_workloads()), help="workloads")
-    parser.add_argument("--souffle", help="the souffle binary (default: souffle on PATH)")
+    parser.add_argument(
+        "--souffle", help="the souffle binary (default: on PATH, else in the peers' cache)"
+    )
     parser.add_argument("--out", type=Path, help="with --only: also write the table here")
     parser.add_argument(
         "--engines",
@@ -495,7 +507,7 @@ def main(argv: list[str] | None = None) -> int:
         help="with --only: the engines to run",
     )
     args = parser.parse_args(argv)
-    souffle = args.souffle or shutil.which("souffle")
+    souffle = args.souffle or shutil.which("souffle") or _cached_souffle()
 
     names = args.only or list(_workloads())
     machine = _machine(souffle)

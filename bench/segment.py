@@ -1,6 +1,7 @@
 """Benchmark of the EM segmenter on a physics-like training set.
 
     python -m bench.segment [--blocks 120] [--steps 200] [--seed 0] [--room train.npz]
+    python -m bench.segment --report bench/results/segment.md
 
 The data imitate the paper's room (see shared/reference/physics-room.md):
 120 blocks of 200 steps of a ball under the exact linear modes measured in
@@ -13,7 +14,8 @@ fit an existing mode are timed. With `--room FILE` (a dataset written by
 `foilkit world`) the same runs use the real pymunk room, on the ball's own
 columns (x, y, rotation, sx, sy, vx, vy), or with `--whole-state` on all 37
 columns of the state (the paper's choice); `--sigma2` and `--fit-threshold`
-override the original's 1e-10 and 1e-4.
+override the original's 1e-10 and 1e-4. `--report FILE` runs all of it (the
+room simulated from held-out seeds) and writes the results file.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -135,12 +138,12 @@ def timed_search():
     return durations, lambda: setattr(segment_module, "search_new_mode", original)
 
 
-def room_set(path: str, whole: bool) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
-    """States (the ball's columns, or all), next (vx, vy) and column names of
-    a saved `spatial.physics.Dataset`."""
+def room_set(source, whole: bool) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """States (the ball's columns, or all), next (vx, vy) and column names of a
+    `spatial.physics.Dataset` or the file of one."""
     from spatial.physics.dataset import Dataset
 
-    ds = Dataset.load(path)
+    ds = Dataset.load(source) if isinstance(source, str | Path) else source
     if whole:
         names = tuple(p if o == "ball" else f"{o}_{p}" for o, p in ds.layout.columns)
         cols = list(range(len(names)))
@@ -186,8 +189,108 @@ def update_cost(seg: Segmenter, X: np.ndarray, y: np.ndarray, count: int = 2000)
     return statistics.median(times)
 
 
+# The segmenter was developed on the room of seeds 0-2; the report uses these.
+REPORT_SEEDS = (7001, 7002, 7003)
+# Tolerances matched to the room's exact formulas, for the whole state.
+TIGHT = {"sigma2": 1e-22, "fit_threshold": 1e-10}
+COLUMNS = (
+    "| variant | dim | CPU s | wall s | modes | noise left | searches | search median / max ms "
+    "| largest noise pool | fitting update ms |",
+    "|---|---|---|---|---|---|---|---|---|---|",
+)
+
+
+def measured(method, X, Y, X_test, Y_test, names, label="", **kw) -> tuple[list[str], list[str]]:
+    """Table rows and the modes found (members, equation) of one variant, both dimensions."""
+    rows, modes, method_name = [], [], f"{method} {label}".strip()
+    for d, target in enumerate(("vx'", "vy'")):
+        r = run(method, X, Y[:, d], target, names, **kw)
+        seg = r["seg"]
+        noise = int(np.count_nonzero(seg.labels_ == -1))
+        # Before the timed updates, which add their rows to the modes.
+        modes += [f"[{method_name}] {len(m.members_):6d}  {m}" for m in seg.modes_]
+        found = len(seg.modes_)
+        upd = update_cost(seg, X_test, Y_test[:, d])
+        rows.append(
+            f"| {method_name} | {target} | {r['cpu']:.2f} | {r['wall']:.1f} | {found} "
+            f"| {noise} | {r['searches']} | {r['search_median'] * 1e3:.1f} / "
+            f"{r['search_max'] * 1e3:.0f} | {r['pool_max']} | {upd * 1e3:.3f} |"
+        )
+    return rows, modes
+
+
+def section(title: str, text: str, runs: list[tuple[list[str], list[str]]]) -> list[str]:
+    rows = [row for r, _ in runs for row in r]
+    modes = [mode for _, m in runs for mode in m]
+    return ["", f"## {title}", "", text, "", *COLUMNS, *rows, "",
+            "Modes found (members, equation):", "", "```", *modes, "```"]
+
+
+def report(out: Path, variants: list[str], seed: int) -> None:
+    import os
+    import platform
+    from datetime import UTC, datetime
+
+    from spatial.physics import classify, generate, summary
+
+    load = os.getloadavg()
+    lines = [
+        "# bench.segment — EM segmentation into linear modes",
+        "",
+        f"Written by `python -m bench.segment --report {out}` on "
+        f"{datetime.now(UTC):%Y-%m-%d %H:%M} UTC; {os.cpu_count()} cores, Python "
+        f"{platform.python_version()}, numpy {np.__version__}; load average "
+        f"{load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} at the start (a shared machine: CPU "
+        "seconds are the figure to read). One run of each variant.",
+        "",
+        "Each dimension is fed online, one row per `partial_fit` call, as the paper trains. "
+        "\"Fitting update\" is the median wall time of one `partial_fit` row that an existing "
+        "mode already fits (up to 2,000 such rows). Variants: `ransac` = the default (RANSAC "
+        "over samples of 3-6 rows, ties of equal-size functions to the larger mode); `thesis` "
+        "= the later thesis' RANSAC (samples of 6 only); `subset` = the original's reweighted "
+        "subset search; `original` = subset search and the original's tie order.",
+    ]
+    dataset = generate(REPORT_SEEDS, None, 200)
+    truth = summary(classify(dataset), dataset.constants)
+    X, Y, names = room_set(dataset, whole=False)
+    lines += section(
+        f"Real pymunk room, the ball's {len(names)} columns ({', '.join(names)})",
+        f"The room simulated from seeds {', '.join(map(str, REPORT_SEEDS))} (40 configurations "
+        f"each: {len(dataset.block_ids)} blocks, {len(X):,} steps); the segmenter was developed "
+        "on seeds 0-2. The simulator's own count of steps per Table 1 formula, which a "
+        "right segmentation reproduces as its modes' member counts:\n\n```\n"
+        + "\n".join(truth) + "\n```",
+        [measured(m, X, Y, X, Y, names, seed=seed) for m in variants],
+    )
+    X, Y, names = room_set(dataset, whole=True)
+    fast = [m for m in variants if m in ("ransac", "thesis")]
+    lines += section(
+        f"The whole {len(names)}-column state (the paper's choice)",
+        "With the original's tolerances (sigma^2 = 1e-10, fit threshold 1e-4), then with "
+        "tolerances matched to data that every Table 1 formula fits to 1e-12 (sigma^2 = 1e-22, "
+        "threshold 1e-10; rows marked `tight`). The subset search is left out here: on the "
+        "whole state it seeds every restart with one more example than there are columns "
+        "and had not finished vx' after 7 min of CPU when tried.",
+        [measured(m, X, Y, X, Y, names, seed=seed) for m in fast[:1]]
+        + [measured(m, X, Y, X, Y, names, "tight", seed=seed, **TIGHT) for m in fast],
+    )
+    X, Y = training_set(seed=seed)
+    X_test, Y_test = training_set(seed=seed + 1000)
+    lines += section(
+        "Synthetic room-like set (17 columns, `training_set` in bench/segment.py)",
+        "120 blocks x 200 steps of the exact modes (wall 50, floor 40, ramp 15, rolling 10, "
+        "flight 5 blocks, shuffled), plus 10 steps that match no mode; the fitting update is "
+        "timed on a second set of the same kind.",
+        [measured(m, X, Y, X_test, Y_test, FEATURES, seed=seed) for m in variants],
+    )
+    from foilkit.fileio import atomic_write
+
+    atomic_write(out, "\n".join(lines) + "\n")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--report", type=Path, help="run everything and write this results file")
     parser.add_argument("--blocks", type=int, default=120)
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
@@ -197,6 +300,9 @@ def main() -> None:
     parser.add_argument("--sigma2", type=float, default=1e-10)
     parser.add_argument("--fit-threshold", type=float, default=1e-4)
     args = parser.parse_args()
+    if args.report:
+        report(args.report, args.variants.split(","), args.seed)
+        return
     kw = {"seed": args.seed, "sigma2": args.sigma2, "fit_threshold": args.fit_threshold}
     if args.room:
         X, Y, names = room_set(args.room, args.whole_state)

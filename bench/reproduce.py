@@ -1,14 +1,18 @@
-"""How long `foilkit reproduce` takes, where the time goes, and what it found.
+"""The paper's claims on held-out seeds: the reproduction on three seed sets nobody tuned on.
 
-    python -m bench.reproduce [--quick] [--jobs N] [--out DIR]
-                              [--from DIR] [--results bench/results/reproduce.md]
+    python -m bench.reproduce [--sets A B C] [--jobs N] [--out DIR]
+                              [--results bench/results/reproduce.md] [--figures docs/figures]
+    python -m bench.reproduce --development [--quick]    # the development seeds instead
 
-Runs the protocol (the paper's full one unless --quick) through the same
-code as the command, or with --from reads the results.json of a finished
-run, and writes a markdown report: the machine, wall and CPU time against
-the 30-minute target, the time of each part (simulation, spatial facts, the
-model's learning and prediction, LWR, SVM, 1-NN), and the numbers of Table 1
-and Figures 5 and 6 at the last curve point.
+Runs the full protocol (120 training and 120 test blocks, 5 orders) once per
+held-out seed set of `spatial.physics.HELDOUT`, through the same code as
+`foilkit reproduce`, writes each set's files to DIR/NAME, and writes the
+markdown report: the protocol's version and hash, every seed, each set's
+numbers and the headline (the worst set), every baseline with and without
+the spatial facts, Table 1, and the time against the 30-minute target. The
+figures of the first set go to --figures. The report is rewritten after
+each set, so an interrupted run keeps the sets it finished. A section headed
+"## Reading" in an existing report (hand-written) is kept as it is.
 """
 
 from __future__ import annotations
@@ -17,12 +21,16 @@ import argparse
 import json
 import os
 import platform
+import shlex
+import shutil
 import subprocess
+import sys
 import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-TARGET_SECONDS = {"full": 30 * 60, "quick": 120}
+TARGET_SECONDS = 30 * 60
+READING = "## Reading"
 
 
 def machine(load_start: tuple[float, ...]) -> str:
@@ -37,133 +45,244 @@ def machine(load_start: tuple[float, ...]) -> str:
     )
 
 
-def run(args: argparse.Namespace) -> tuple[dict, Path]:
-    from modal import experiment, report
-
-    settings = (experiment.Settings.quick if args.quick else experiment.Settings.full)()
-    out = report.prepare_folder(args.out)
-    results = experiment.run(settings, jobs=args.jobs, progress=True)
-    report.write(results, out)
-    return json.loads((out / "results.json").read_text()), out
+def commit() -> str:
+    out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                           capture_output=True, text=True).stdout.strip()
+    return (out.stdout.strip() or "unknown") + (" with uncommitted changes" if dirty else "")
 
 
-def breakdown(data: dict) -> list[str]:
-    timing = data["timing"]
-    parts = timing["parts"]
-    cpu_total = timing.get("total experiment cpu") or sum(p["cpu"] for p in parts.values())
-    lines = [
-        "| part | CPU s | share of CPU | wall s (summed over tasks) |",
-        "|---|---|---|---|",
-    ]
-    for name, t in sorted(parts.items(), key=lambda kv: -kv[1]["cpu"]):
-        lines.append(f"| {name} | {t['cpu']:.1f} | {t['cpu'] / cpu_total:.1%} | {t['wall']:.1f} |")
-    accounted = sum(p["cpu"] for p in parts.values())
-    lines.append(
-        f"| other (process start-up, imports, data to workers, scoring) | "
-        f"{cpu_total - accounted:.1f} | {(cpu_total - accounted) / cpu_total:.1%} | |"
-    )
-    return lines
+def _n(value: float | None) -> str:
+    if value is None:
+        return "—"
+    return f"{value:.3g}" if value == 0 or abs(value) >= 1e-3 else f"{value:.2e}"
 
 
 def last(curve: dict | None) -> str:
     if curve is None:
         return "not run"
-    return f"{curve['median'][-1]:.3g} ({curve['p5'][-1]:.3g}–{curve['p95'][-1]:.3g})"
+    return f"{_n(curve['median'][-1])} ({_n(curve['p5'][-1])}–{_n(curve['p95'][-1])})"
 
 
-def numbers(data: dict) -> list[str]:
+def worst_order(curve: dict | None, high: bool = True) -> float | None:
+    if curve is None:
+        return None
+    values = [run[-1] for run in curve["runs"]]
+    return max(values) if high else min(values)
+
+
+def set_row(name: str, data: dict) -> dict:
     fig5, fig6 = data["fig5"], data["fig6"]
-    n = fig5["vx"]["blocks"][-1]
+    irregular: dict[str, int] = {}
+    for row in data["table1"]:
+        if row.get("mode") is None:
+            key = f"{row['model']} {row['order']}"
+            irregular[key] = irregular.get(key, 0) + 1
+    ideal = [r for r in data["table1"] if r.get("mode") is not None]
+    return {
+        "set": name,
+        "vx": worst_order(fig5["vx"]["mm"]), "vy": worst_order(fig5["vy"]["mm"]),
+        "best vx": fig5["vx"]["best"]["median"][-1], "best vy": fig5["vy"]["best"]["median"][-1],
+        "best names": (fig5["vx"]["best_name"], fig5["vy"]["best_name"]),
+        "lwr vx": fig5["vx"]["lwr"]["median"][-1], "lwr vy": fig5["vy"]["lwr"]["median"][-1],
+        "foil hard": worst_order(fig6["vx_hard"]["foil"], high=False),
+        "table1": min((r["orders_found"] or 0) for r in ideal),
+        "orders": max((r["orders_run"] or 0) for r in ideal),
+        "irregular": max(irregular.values(), default=0),
+        "seconds": data["seconds"],
+        "cpu": data["timing"].get("total experiment cpu"),
+    }
+
+
+def factor(baseline: float, model: float | None) -> float | None:
+    if model is None:
+        return None
+    return float("inf") if model == 0 else baseline / model
+
+
+def headline(rows: list[dict]) -> list[str]:
     lines = [
-        f"At {n} training blocks, medians over the orders (5–95% range):",
-        "",
-        "| measure | MM / FOIL | LWR / SVM | 1-NN |",
-        "|---|---|---|---|",
-        f"| error ratio vx (ramp and bounce steps) | {last(fig5['vx']['mm'])} | "
-        f"{last(fig5['vx']['lwr'])} | |",
-        f"| error ratio vy (all steps) | {last(fig5['vy']['mm'])} | {last(fig5['vy']['lwr'])} | |",
+        "| set | vx ratio, worst order | vy ratio, worst order | strongest baseline vx / vy "
+        "| × below it (vx / vy) | LWR v' vx / vy | FOIL hard, worst order | Table 1 orders "
+        "| irregular modes, most per model | wall s | CPU s |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for cond in ("vx_all", "vx_hard", "vy_all"):
-        d = fig6[cond]
+    for r in rows:
+        fx, fy = factor(r["best vx"], r["vx"]), factor(r["best vy"], r["vy"])
         lines.append(
-            f"| accuracy {cond} | {last(d['foil'])} | {last(d['svm'])} | {last(d['nn'])} |"
+            f"| {r['set']} | {_n(r['vx'])} | {_n(r['vy'])} | {_n(r['best vx'])} / "
+            f"{_n(r['best vy'])} ({r['best names'][0]} / {r['best names'][1]}) | "
+            f"{_n(fx)} / {_n(fy)} | {_n(r['lwr vx'])} / {_n(r['lwr vy'])} | "
+            f"{_n(r['foil hard'])} | {r['table1']}/{r['orders']} | {r['irregular']} | "
+            f"{r['seconds']:.0f} | {_n(r['cpu'])} |"
         )
-    lines += ["", "Table 1 (learned within 1e-3 of the ideal mode, in how many orders):", "",
-              "| model | mode | ideal | learned (first order) | orders | max error |",
-              "|---|---|---|---|---|---|"]
+    return lines
+
+
+def targets(rows: list[dict]) -> list[str]:
+    def worst(key: str, high: bool = True) -> float:
+        values = [r[key] for r in rows]
+        return max(values) if high else min(values)
+
+    fx = min(factor(r["best vx"], r["vx"]) for r in rows)
+    fy = min(factor(r["best vy"], r["vy"]) for r in rows)
+    total = sum(r["seconds"] for r in rows)
+    checks = [
+        ("vx error ratio ≤ 0.01, every order of every set", worst("vx"), worst("vx") <= 0.01),
+        ("vy error ratio ≤ 0.02, every order of every set", worst("vy"), worst("vy") <= 0.02),
+        ("≥ 5× below the strongest practitioner baseline, vx", fx, fx >= 5),
+        ("≥ 5× below the strongest practitioner baseline, vy", fy, fy >= 5),
+        ("Table 1 within 1e-3 in 5/5 orders",
+         worst("table1", high=False), all(r["table1"] == r["orders"] for r in rows)),
+        ("at most one irregular mode per model", worst("irregular"), worst("irregular") <= 1),
+        ("FOIL accuracy on hard vx steps ≥ 0.999, every order",
+         worst("foil hard", high=False), worst("foil hard", high=False) >= 0.999),
+        ("the held-out protocol under 30 min (wall, all sets)", total, total < TARGET_SECONDS),
+    ]
+    lines = ["| target | worst over the sets | met |", "|---|---|---|"]
+    for name, value, ok in checks:
+        lines.append(f"| {name} | {_n(value)} | {'yes' if ok else '**NO**'} |")
+    return lines
+
+
+def baselines(name: str, data: dict) -> list[str]:
+    point = data["baselines"]["last_point"]
+    lines = [f"Set {name}, at 120 blocks: error ratio of each regressor, accuracy of each "
+             "classifier (Table 1 modes), without and with the spatial facts as 0/1 columns.",
+             "", "| regressor | vx (hard steps) | vy |", "|---|---|---|"]
+    for reg, r in point["regressors"].items():
+        lines.append(f"| {reg} | {_n(r['vx'])} | {_n(r['vy'])} |")
+    fig6 = data["fig6"]
+    lines += ["", "| classifier | vx All | vx Hard | vy All |", "|---|---|---|---|",
+              f"| FOIL (the modal model, median over orders) | {last(fig6['vx_all']['foil'])} | "
+              f"{last(fig6['vx_hard']['foil'])} | {last(fig6['vy_all']['foil'])} |"]
+    for clf, r in point["classifiers"].items():
+        lines.append(f"| {clf} | {_n(r['vx']['all'])} | {_n(r['vx']['hard'])} | "
+                     f"{_n(r['vy']['all'])} |")
+    return lines
+
+
+def table1(name: str, data: dict) -> list[str]:
     from modal.report import formula
 
+    lines = [f"Set {name}:", "", "| model | mode | ideal | learned (first order) | orders | "
+             "max error |", "|---|---|---|---|---|---|"]
     for row in data["table1"]:
         if row.get("mode") is None:
             continue
         rec = row.get("learned")
         learned = "not learned" if rec is None else formula(rec["coefficients"], rec["intercept"])
-        err = row.get("max_error")
         lines.append(f"| {row['model']} | {row['mode']} | {row['ideal']} | {learned} | "
-                     f"{row.get('orders_found')}/{row.get('orders_run')} | "
-                     f"{'—' if err is None else f'{err:.2g}'} |")
-    irregular = [r for r in data["table1"] if r.get("mode") is None]
-    lines += ["", f"Irregular learned modes (no Table 1 match), all orders: {len(irregular)}."]
-    checks = data.get("checks", {})
-    if checks.get("model_available", True) and checks:
-        lines += ["", "Targets of the issue at the last point: " + "; ".join(
-            f"{k} {'met' if v['pass'] else 'NOT met'}" for k, v in checks.items())]
+                     f"{row['orders_found']}/{row['orders_run']} | {_n(row.get('max_error'))} |")
+    extra = [r for r in data["table1"] if r.get("mode") is None]
+    if extra:
+        lines += ["", "Irregular modes: " + "; ".join(
+            f"{r['model']} order {r['order']}: "
+            f"{formula(r['learned']['coefficients'], r['learned']['intercept'])} "
+            f"({r['learned'].get('members')} members)" for r in extra)]
     return lines
+
+
+def report(command: str, runs: dict[str, dict], load_start, pending: list[str],
+           kind: str) -> str:
+    first = next(iter(runs.values()))
+    seeds = first["seeds"]
+    rows = [set_row(n, d) for n, d in runs.items()]
+    lines = [
+        f"# bench.reproduce — the paper's claims on {kind} seeds",
+        "",
+        f"Written by `{command}` on commit {commit()}.",
+        "",
+        machine(load_start),
+        "",
+        f"Protocol version {seeds['protocol_version']}, hash `{seeds['protocol_hash']}` "
+        "(`spatial.physics.fingerprint()`: the generator's source, constants, configurations "
+        "and seeds). The modal model's settings: "
+        f"`{json.dumps(first['settings']['model_params'])}`.",
+        "",
+        "| set | status | training seeds | test seeds | order seed |",
+        "|---|---|---|---|---|",
+        *(f"| {n} | {d['seeds']['status']} | {d['seeds']['train']} | {d['seeds']['test']} | "
+          f"{d['seeds']['order_seed']} |" for n, d in runs.items()),
+        "",
+    ]
+    if pending:
+        lines += [f"**Not finished: sets {', '.join(pending)}** (the run was cut short or is "
+                  "still going); the numbers below are the finished sets only.", ""]
+    lines += ["## Headline", "",
+              "Each set's numbers at 120 training blocks; the ratio is the model's worst order "
+              "(mean absolute error over no-change error, vx on the ramp and bounce steps, vy "
+              "on all steps); the strongest baseline is the best of every practitioner "
+              "baseline, with and without facts. The headline is the worst set, the last "
+              "column of the targets.", "", *headline(rows), "", *targets(rows), ""]
+    lines += ["## Baselines", ""]
+    for n, d in runs.items():
+        lines += [*baselines(n, d), ""]
+    lines += ["## Table 1", ""]
+    for n, d in runs.items():
+        lines += [*table1(n, d), ""]
+    lines += ["## Each set's report", ""]
+    for n, d in runs.items():
+        lines += [f"### Set {n}", "", "```", d["_report"].strip(), "```", ""]
+    return "\n".join(lines) + "\n"
+
+
+def keep_reading(path: Path) -> str:
+    """The hand-written "## Reading" section of an existing report, or ''."""
+    if not path.exists():
+        return ""
+    text = path.read_text()
+    at = text.find(f"\n{READING}")
+    return text[at + 1:] if at >= 0 else ""
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--sets", nargs="+", default=["A", "B", "C"])
+    parser.add_argument("--development", action="store_true",
+                        help="the development seeds (0-2 / 100-102) instead of held-out sets")
+    parser.add_argument("--quick", action="store_true", help="with --development: 40 + 40 blocks")
     parser.add_argument("--jobs", type=int, default=None)
     parser.add_argument("--out", type=Path, default=Path("bench_reproduce_run"),
                         help="folder for the run's files (relative to the working directory)")
-    parser.add_argument("--from", dest="source", type=Path, default=None,
-                        help="read DIR/results.json of a finished run instead of running")
     parser.add_argument("--results", type=Path, default=Path("bench/results/reproduce.md"))
+    parser.add_argument("--figures", type=Path, default=Path("docs/figures"))
     args = parser.parse_args(argv)
-    load_start = os.getloadavg()
-    wall = time.perf_counter()
-    if args.source is not None:
-        data = json.loads((args.source / "results.json").read_text())
-        out = args.source
+    from modal import experiment
+    from modal import report as rep
+
+    command = "python -m bench.reproduce " + " ".join(map(shlex.quote, sys.argv[1:] if argv is None
+                                                          else argv))
+    print(command, flush=True)
+    if args.development:
+        names = ["development"]
+        make = {"development": (experiment.Settings.quick if args.quick
+                                else experiment.Settings.full)()}
     else:
-        data, out = run(args)
-    wall = time.perf_counter() - wall
-    target = TARGET_SECONDS.get(data["protocol"])
-    cpu = data["timing"].get("total experiment cpu") or sum(
-        p["cpu"] for p in data["timing"]["parts"].values()
-    )
-    lines = [
-        f"# bench.reproduce — `foilkit reproduce` ({data['protocol']} protocol)",
-        "",
-        machine(load_start) if args.source is None else
-        f"Read from {out}/results.json (a run of {data['machine']['argv']}).",
-        "",
-        f"- Experiment wall time: **{data['seconds']:.0f} s** "
-        + (f"(target < {target} s: {'met' if data['seconds'] < target else 'NOT met'})"
-           if target else "")
-        + f"; CPU in all processes {cpu:.0f} s with {data['timing']['jobs']} processes"
-        + f" (CPU / 2 cores = {cpu / 2:.0f} s: the wall time of an unshared 2-core machine, "
-        "at best)",
-        f"- Simulating the protocol: {data['timing']['simulate protocol']['wall']:.1f} s wall.",
-        f"- {data['timing']['tasks']} tasks (model per order and velocity; LWR, SVM, 1-NN per "
-        "distinct training set: every order's last point is the same set, trained once).",
-        "",
-        "## Where the time goes",
-        "",
-        *breakdown(data),
-        "",
-        "## What it found",
-        "",
-        *numbers(data),
-        "",
-    ]
-    text = "\n".join(lines)
-    print(text)
-    if args.source is None:
-        print(f"(bench wall {wall:.0f} s)")
-    args.results.parent.mkdir(parents=True, exist_ok=True)
-    args.results.write_text(text)
+        names = list(args.sets)
+        make = {n: experiment.Settings.heldout(n) for n in names}
+    load_start = os.getloadavg()
+    reading = keep_reading(args.results)
+    runs: dict[str, dict] = {}
+    for i, name in enumerate(names):
+        out = rep.prepare_folder(args.out / name)
+        started = time.perf_counter()
+        results = experiment.run(make[name], jobs=args.jobs, progress=True)
+        rep.write(results, out)
+        data = json.loads((out / "results.json").read_text())
+        data["_report"] = (out / "report.md").read_text()
+        runs[name] = data
+        if i == 0 and args.figures:
+            args.figures.mkdir(parents=True, exist_ok=True)
+            for fig in ("fig5.png", "fig6.png"):
+                shutil.copyfile(out / fig, args.figures / fig)
+        text = report(command, runs, load_start, names[i + 1:],
+                      "development" if args.development else "held-out")
+        args.results.parent.mkdir(parents=True, exist_ok=True)
+        args.results.write_text(text + ("\n" + reading if reading else ""))
+        print(f"set {name}: {time.perf_counter() - started:.0f} s; wrote {args.results}",
+              flush=True)
+    print(args.results.read_text())
     return 0
 
 

@@ -52,6 +52,21 @@ TIE_TOL = 1e-9
 """Picks whose function errs by at most this much more than the best mode's are right (m/s)."""
 
 
+MODEL_PARAMS = {"features": "state", "max_fp_rate": 0.8, "min_accuracy": 0.2, "lda_fp_rate": 0.0,
+                "decision": "best"}
+"""The reproduction's ModalModel: regressions on the whole state, as the paper's system.
+
+FOIL keeps clauses down to 20% precision on their own (max_fp_rate 0.8,
+min_accuracy 0.2): a contact clause holds at a bounce and at the step after,
+so alone it is about 50% right, and its LDA (on the velocities) makes it
+exact; the model's defaults (0.5, 0.5) drop such clauses in some orders.
+Every clause with a false positive gets its LDA (lda_fp_rate 0): the step
+after a floor bounce still touches the floor, and is 1% of a clause's cover.
+The LDAs decide by a threshold on the projection ("best"), not by the
+nearest training point, which on a fast bounce can be a separating step.
+Chosen on the development seeds (`spatial.physics.DEVELOPMENT_SEEDS`)."""
+
+
 @dataclass(frozen=True)
 class Settings:
     """Everything that decides a run. `points` are training-block counts on the curve."""
@@ -65,7 +80,7 @@ class Settings:
     seed: int = 0
     lwr_k: int = 300
     svm_max_train: int | None = None
-    model_params: Mapping[str, Any] = field(default_factory=dict)
+    model_params: Mapping[str, Any] = field(default_factory=lambda: dict(MODEL_PARAMS))
     name: str = "full"
 
     @classmethod
@@ -101,6 +116,9 @@ class Settings:
                      "box-right/floor-bounce-*", "box-right/floor-roll-left",
                      "box-right/wall-left", "box-right/rattle-air-to-wall"),
             steps=120, orders=2, points=(4, 8), seed=seed, lwr_k=50, name="tiny",
+            # Eight short blocks are too few for whole-state regressions: a static
+            # object's pose still tells blocks apart, so modes regress on the velocities.
+            model_params={**MODEL_PARAMS, "features": "properties"},
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -434,6 +452,7 @@ class Results:
     model_texts: dict[str, list[str]]
     mode_counts: dict[str, list[list[int]]]
     seconds: float = 0.0
+    baselines: dict[str, Any] = field(default_factory=dict)
 
     def curves(self) -> dict[str, Any]:
         """fig5 and fig6 as the results file stores them (median and 5-95 band per point)."""
@@ -443,14 +462,19 @@ class Results:
             return None if values is None else {**band(values), "runs": values,
                                                 "orders": len(values)}
 
+        names = self.baselines.get("strongest", {})
         fig5 = {
             m: {"blocks": self.blocks, "mm": summary(self.raw[f"ratio_{m}"]["mm"]),
-                "lwr": summary(self.raw[f"ratio_{m}"]["lwr"])}
+                "lwr": summary(self.raw[f"ratio_{m}"]["lwr"]),
+                "best": summary(self.raw[f"ratio_{m}"].get("best")),
+                "best_name": names.get(f"reg {m}")}
             for m in MODELS
         }
         fig6 = {
             cond: {"blocks": self.blocks,
-                   **{c: summary(self.raw[f"acc_{cond}"][c]) for c in ("foil", "svm", "nn")}}
+                   **{c: summary(self.raw[f"acc_{cond}"].get(c))
+                      for c in ("foil", "svm", "nn", "best")},
+                   "best_name": names.get(f"clf {cond[:2]}")}
             for cond in ("vx_all", "vx_hard", "vy_all")
         }
         return {"fig5": fig5, "fig6": fig6}
@@ -500,8 +524,25 @@ def run(
         tasks += [("svm", ("svm", m, key)) for m in MODELS]
         tasks.append(("lwr", (key,)))
         tasks += [("nn", ("nn", m, key)) for m in MODELS]
+    from modal import experiment_baselines as eb
+
+    last_keys = sorted({row[-1] for row in keys})
+    for key in last_keys:
+        tasks += eb.last_point_tasks(key)
     done = _execute(ctx, tasks, jobs, progress)
+    best = eb.strongest(done, keys[0][-1])
+    more = [t for t in eb.curve_tasks(best, unique) if t not in done]
+    done.update(_execute(ctx, more, jobs, progress))
     results = _collect(ctx, keys, done, has_model)
+    results.baselines = {"strongest": {k: eb.label(*v) for k, v in best.items()},
+                         "last_point": eb.summary(done, keys[0][-1])}
+    for m in MODELS:
+        results.raw[f"ratio_{m}"]["best"] = [
+            [done["preg", (*best[f"reg {m}"], k)]["ratio"][m] for k in row] for row in keys]
+        kind, facts = best[f"clf {m}"]
+        for cond in (("all", "hard") if m == "vx" else ("all",)):
+            results.raw[f"acc_{m}_{cond}"]["best"] = [
+                [done["pclf", (kind, facts, m, k)]["accuracy"][cond] for k in row] for row in keys]
     results.timing["simulate protocol"] = {"wall": data_seconds}
     results.timing["jobs"] = jobs
     results.seconds = time.perf_counter() - start
@@ -526,8 +567,21 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _practical_regression(*args: Any) -> dict[str, Any]:
+    from modal import experiment_baselines as eb
+
+    return eb.regression_task(*args)
+
+
+def _practical_classifier(*args: Any) -> dict[str, Any]:
+    from modal import experiment_baselines as eb
+
+    return eb.classifier_task(*args)
+
+
 _FUNCS: dict[str, Callable[..., dict[str, Any]]] = {
     "mm": _model_task, "lwr": _lwr_task, "svm": _classifier_task, "nn": _classifier_task,
+    "preg": _practical_regression, "pclf": _practical_classifier,
 }
 
 

@@ -23,6 +23,7 @@ _STYLE = {
     "foil": ("FOIL (our classifier)", "#1f5fa8", "o"),
     "svm": ("SVM (quadratic kernel)", "#d68910", "s"),
     "nn": ("1-NN", "#7d3c98", "^"),
+    "best": ("strongest practitioner baseline", "#27ae60", "D"),
 }
 
 
@@ -40,8 +41,10 @@ def _pyplot():
 
 
 def _curve(ax: Any, blocks: list[int], curve: Mapping[str, list[float]] | None, key: str,
-           floor: float | None = None) -> None:
+           floor: float | None = None, name: str | None = None) -> None:
     label, color, marker = _STYLE[key]
+    if name:
+        label = f"{name} (strongest baseline)"
     if curve is None:
         ax.plot([], [], color=color, label=f"{label}: not run")
         return
@@ -78,10 +81,13 @@ def fig5(fig5_data: Mapping[str, Any], path: str | os.PathLike[str], note: str =
         data = fig5_data[model]
         # A perfect prediction has ratio 0, which a log axis cannot show.
         floor = 1e-7
-        for key in ("mm", "lwr"):
-            _curve(ax, data["blocks"], data.get(key), key, floor=floor)
+        for key in ("mm", "lwr", "best"):
+            if key == "best" and not data.get(key):
+                continue
+            _curve(ax, data["blocks"], data.get(key), key, floor=floor,
+                   name=data.get("best_name") if key == "best" else None)
         ax.axhline(1.0, color="0.4", linestyle="--", linewidth=1, label="no change")
-        lows = [v for key in ("mm", "lwr") if data.get(key) for v in data[key]["p5"]]
+        lows = [v for key in ("mm", "lwr", "best") if data.get(key) for v in data[key]["p5"]]
         if any(v < floor for v in lows):
             ax.annotate(f"values below {floor:g} drawn at {floor:g}", (0.01, 0.01),
                         xycoords="axes fraction", fontsize=7, color="0.4")
@@ -107,8 +113,11 @@ def fig6(fig6_data: Mapping[str, Any], path: str | os.PathLike[str], note: str =
     }
     for ax, cond in zip(axes, ("vx_all", "vx_hard", "vy_all"), strict=True):
         data = fig6_data[cond]
-        for key in ("foil", "svm", "nn"):
-            _curve(ax, data["blocks"], data.get(key), key)
+        for key in ("foil", "svm", "nn", "best"):
+            if key == "best" and not data.get(key):
+                continue
+            _curve(ax, data["blocks"], data.get(key), key,
+                   name=data.get("best_name") if key == "best" else None)
         ax.set_ylim(-0.02, 1.02)
         _axes_blocks(ax, data["blocks"])
         ax.set_title(titles[cond], fontsize=10)

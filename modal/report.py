@@ -32,8 +32,9 @@ PAPER = {
 MODELS = ("vx", "vy")
 MATCH_TOL = 1e-3
 """A learned mode is an ideal Table 1 mode when every coefficient is within this."""
-TARGETS = {"ratio": 0.05, "lwr_factor": 10.0}
-"""The issue's bar at the last curve point: ratio at most 0.05, 10x below LWR."""
+TARGETS = {"ratio_vx": 0.01, "ratio_vy": 0.02, "factor": 5.0, "foil_hard": 0.999}
+"""Issue 16's bars at the last curve point, for every order: the ratios, the factor below
+the strongest practitioner baseline, FOIL's accuracy on the hard vx steps."""
 
 
 def atomic_write(path: str | os.PathLike[str], text: str) -> None:
@@ -65,6 +66,7 @@ def results_dict(results: Any) -> dict[str, Any]:
         "errors": results.errors,
         "model_orders": results.model_orders,
         "table1": results.table1,
+        "baselines": results.baselines,
         "fig5": curves["fig5"],
         "fig6": curves["fig6"],
         "checks": checks(curves, results.table1, results.model_available),
@@ -303,30 +305,41 @@ def _num(value: float) -> str:
 
 def checks(curves: Mapping[str, Any], table: Sequence[Mapping[str, Any]], model_available: bool
            ) -> dict[str, Any]:
-    """The issue's targets at the last curve point, each with its numbers and pass / fail."""
+    """Issue 16's targets at the last curve point, each with its numbers and pass / fail.
+
+    Every order must meet them: the worst order's ratio and accuracy are checked.
+    """
     if not model_available:
         return {"model_available": False}
     fig5, fig6 = curves["fig5"], curves["fig6"]
     out: dict[str, Any] = {}
     for m in ("vx", "vy"):
-        mm, lwr = fig5[m]["mm"]["median"][-1], fig5[m]["lwr"]["median"][-1]
-        out[f"{m}_ratio_at_most_0.05"] = {"value": mm, "pass": mm <= TARGETS["ratio"]}
-        factor = lwr / mm if mm > 0 else float("inf")
-        out[f"{m}_10x_below_lwr"] = {
-            "value": factor if factor != float("inf") else None,
-            "pass": factor >= TARGETS["lwr_factor"],
-        }
-    hard = fig6["vx_hard"]
-    foil = hard["foil"]["median"][-1]
-    out["foil_hard_above_svm_and_nn"] = {
-        "value": {k: hard[k]["median"][-1] for k in ("foil", "svm", "nn")},
-        "pass": foil > hard["svm"]["median"][-1] and foil > hard["nn"]["median"][-1],
-    }
+        worst = max(run[-1] for run in fig5[m]["mm"]["runs"])
+        bar = TARGETS[f"ratio_{m}"]
+        out[f"{m}_ratio_at_most_{bar:g}_every_order"] = {"value": worst, "pass": worst <= bar}
+        best = fig5[m].get("best")
+        if best is not None:
+            strong = best["median"][-1]
+            factor = strong / worst if worst > 0 else float("inf")
+            out[f"{m}_{TARGETS['factor']:g}x_below_strongest_baseline"] = {
+                "value": factor if factor != float("inf") else None,
+                "pass": factor >= TARGETS["factor"],
+            }
+    foil = min(run[-1] for run in fig6["vx_hard"]["foil"]["runs"])
+    out[f"foil_hard_at_least_{TARGETS['foil_hard']:g}_every_order"] = {
+        "value": foil, "pass": foil >= TARGETS["foil_hard"]}
     ideal = [row for row in table if row.get("mode") is not None]
     out["table1_within_1e-3"] = {
         "value": {f"{r['model']} {r['mode']}": r["orders_found"] for r in ideal},
         "pass": all(r["orders_found"] == r["orders_run"] for r in ideal),
     }
+    irregular: dict[str, int] = {}
+    for row in table:
+        if row.get("mode") is None:
+            key = f"{row['model']} order {row['order']}"
+            irregular[key] = irregular.get(key, 0) + 1
+    most = max(irregular.values(), default=0)
+    out["at_most_one_irregular_mode_per_model"] = {"value": most, "pass": most <= 1}
     return out
 
 
@@ -368,6 +381,7 @@ def report_markdown(data: Mapping[str, Any]) -> str:
     lines += _table1_paragraph(data, available)
     lines += _fig5_paragraph(data, available, last)
     lines += _fig6_paragraph(data, available, last)
+    lines += _baselines_section(data, available, last)
     lines += _checks_section(data)
     lines += _timing_section(data)
     return "\n".join(lines) + "\n"
@@ -491,6 +505,48 @@ def _fig6_paragraph(data: Mapping[str, Any], available: bool, last: int) -> list
         "converges at a much higher accuracy than both SVM and nearest neighbour."
     )
     return ["## Figure 6: mode classifiers", "", text, ""]
+
+
+def _baselines_section(data: Mapping[str, Any], available: bool, last: int) -> list[str]:
+    """Every practitioner baseline at the last point, without and with the facts."""
+    base = data.get("baselines") or {}
+    if not base:
+        return []
+    point, best = base["last_point"], base["strongest"]
+    lines = [f"## Practitioner baselines at {last} blocks", "",
+             "Each without and with the spatial facts the model sees, as 0/1 columns. "
+             "Error ratio (vx on the ramp and bounce steps, vy on all steps):", "",
+             "| regressor | vx | vy |", "|---|---|---|"]
+    for name, r in point["regressors"].items():
+        lines.append(f"| {name} | {_num(r['vx'])} | {_num(r['vy'])} |")
+    lines += ["", "Mode-classification accuracy on Table 1's modes:", "",
+              "| classifier | vx All | vx Hard | vy All |", "|---|---|---|---|"]
+    for name, r in point["classifiers"].items():
+        lines.append(f"| {name} | {_num(r['vx']['all'])} | {_num(r['vx']['hard'])} | "
+                     f"{_num(r['vy']['all'])} |")
+    fig5, fig6 = data["fig5"], data["fig6"]
+    lines += ["", f"Strongest regressor: {best['reg vx']} (vx), {best['reg vy']} (vy); "
+              f"strongest classifier: {best['clf vx']} (vx Hard), {best['clf vy']} (vy); "
+              "Figures 5 and 6 draw them beside the paper's baselines."]
+    if available:
+        worst = {m: max(r[-1] for r in fig5[m]["mm"]["runs"]) for m in MODELS}
+        strong = {m: fig5[m]["best"]["median"][-1] for m in MODELS}
+        foil = min(r[-1] for r in fig6["vx_hard"]["foil"]["runs"])
+        with_facts = max(r["vx"]["hard"] for n, r in point["classifiers"].items() if "facts" in n)
+        without = max(r["vx"]["hard"] for n, r in point["classifiers"].items()
+                      if "facts" not in n)
+        lines += ["", f"In one sentence: with the spatial facts as columns the best classifier "
+                  f"reaches {_num(with_facts)} on the hard vx steps against {_num(without)} "
+                  f"without (FOIL, worst order, {_num(foil)}), and the strongest regressor "
+                  f"errs {_factor_of(strong['vx'], worst['vx'])} (vx) and "
+                  f"{_factor_of(strong['vy'], worst['vy'])} (vy) times more than the modal "
+                  "model's worst order: the relational facts are what matters, and the modal "
+                  "model turns them into exact modes selected by readable rules."]
+    return lines + [""]
+
+
+def _factor_of(baseline: float, model: float) -> str:
+    return "infinitely many" if model == 0 else f"{baseline / model:.3g}"
 
 
 def _checks_section(data: Mapping[str, Any]) -> list[str]:

@@ -231,7 +231,7 @@ def test_a_finished_run_redraws_from_its_results_file(tiny_run, tmp_path):
 
 
 class _BrokenModel:
-    def __init__(self, target, seed=0):
+    def __init__(self, target, seed=0, **params):
         self.target = target
 
     def fit(self, data, facts=None):

@@ -32,189 +32,27 @@ contact, and the other mode is "otherwise".
 from __future__ import annotations
 
 import copy
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from foilkit import Atom, Clause, Const, FactBase, Literal, SymbolTable, Var
+from foilkit import Clause
 from foilkit.errors import FoilkitError
 from modal.baselines import as_state_matrix
 from modal.equations import format_number
 from modal.errors import ModalError, NotFittedError
+from modal.fact_patterns import (  # noqa: F401 (FactPatterns and coverage are imported from here)
+    TARGET,
+    FactPatterns,
+    body_predicates,
+    clause_coverage,
+    explicit_clause,
+)
 from modal.lda import DECISIONS, FisherLDA
-from spatial import FactSet
+from modal.revision import revise_pair, rule_bits
 
 CASCADES = ("next", "first")
-TARGET = "mode"
-# The example argument made explicit when clauses are evaluated over many
-# scenes at once; FOIL names its variables A, B, ..., A1, so this never clashes.
-_EXAMPLE_VAR = Var("Ex")
-
-Fact = tuple[str, tuple]  # (predicate, argument values)
-
-
-# -- facts of many rows ----------------------------------------------------------
-
-
-def _fact_key(facts: object, row: int) -> object:
-    """A hashable key for one row's facts; rows with equal keys have equal facts.
-
-    Equal fact sets may get different keys (they are then stored twice,
-    which costs time, not correctness).
-    """
-    if isinstance(facts, FactSet):
-        # A FactSet hashes by building a set of all its facts in Python (~25 us);
-        # the rows array of one produced by block_facts is a cheaper exact key.
-        # Its vocabulary and constants are shared tuples kept alive by the
-        # FactSets themselves, so their ids are stable while patterns are built.
-        rows = getattr(facts, "_rows", None)
-        vocab, consts = getattr(facts, "_vocab", None), getattr(facts, "_consts", None)
-        if isinstance(rows, np.ndarray) and vocab is not None and consts is not None:
-            return (id(vocab), id(consts), rows.shape, rows.tobytes())
-        return facts
-    if isinstance(facts, str | bytes) or not isinstance(facts, Iterable):
-        raise ModalError(f"facts of row {row} must be an iterable of foilkit Atoms, not {facts!r}")
-    atoms = []
-    for atom in facts:
-        if not isinstance(atom, Atom):
-            raise ModalError(f"facts of row {row}: {atom!r} is not a foilkit Atom")
-        atoms.append(atom)
-    return frozenset(atoms)
-
-
-def _ground(atom: Atom, row: int) -> Fact:
-    values = []
-    for arg in atom.args:
-        if not isinstance(arg, Const):
-            raise ModalError(f"facts of row {row}: {atom} is not ground")
-        values.append(arg.value)
-    return atom.pred, tuple(values)
-
-
-class FactPatterns:
-    """The fact sets of many rows, stored once per distinct set.
-
-    Steps of a scene repeat a few neighbourhoods, so clauses are evaluated on
-    the distinct sets (`patterns`), `row[i]` says which one row i has and
-    `first_row[p]` is the first row with pattern p (for error messages).
-    """
-
-    def __init__(self, facts: Sequence[object]) -> None:
-        self.facts = facts
-        self._index: dict[object, int] = {}
-        self.patterns: list[tuple[Fact, ...]] = []
-        self.row = np.zeros(0, dtype=np.int64)
-        self.first_row = np.zeros(0, dtype=np.int64)
-        self._add(facts, 0)
-
-    def extend(self, facts: Sequence[object]) -> None:
-        """Add the fact sets of more rows (an online learner's new examples)."""
-        self.facts = [*self.facts, *facts]
-        self._add(facts, len(self.row))
-
-    def _add(self, facts: Sequence[object], offset: int) -> None:
-        index, patterns = self._index, self.patterns
-        known = len(patterns)
-        rows = np.empty(len(facts), dtype=np.int64)
-        for i, f in enumerate(facts):
-            key = _fact_key(f, offset + i)
-            p = index.get(key)
-            if p is None:
-                p = index[key] = len(patterns)
-                atoms = key if isinstance(key, frozenset) else f
-                patterns.append(tuple(sorted({_ground(a, offset + i) for a in atoms}, key=repr)))
-            rows[i] = p
-        self.row = np.concatenate([self.row, rows])
-        # Patterns are numbered in order of first appearance, so unique ids are 0..P-1.
-        new = np.unique(rows, return_index=True)
-        fresh = new[0] >= known
-        self.first_row = np.concatenate([self.first_row, offset + new[1][fresh]])
-
-    def background(
-        self, example_patterns: np.ndarray, predicates: Iterable[tuple[str, int]] = ()
-    ) -> FactBase:
-        """One fact base in which example e has the facts of pattern `example_patterns[e]`.
-
-        Every relation gets the example id as its first column, as
-        `foilkit.Task.from_interpretations` stores interpretations; `predicates`
-        (visible arity) are declared even where no example has a fact of them.
-        """
-        symbols = SymbolTable()
-        base = FactBase(symbols=symbols)
-        n = len(example_patterns)
-        eids = symbols.intern_many(range(n))
-        by_key: dict[tuple[str, int], tuple[list[int], list[tuple]]] = {}
-        for p, pattern in enumerate(self.patterns):
-            for pred, args in pattern:
-                owners, values = by_key.setdefault((pred, len(args)), ([], []))
-                owners.append(p)
-                values.append(args)
-        counts_all = np.bincount(example_patterns, minlength=len(self.patterns))
-        for (pred, arity), (owners, values) in by_key.items():
-            owner = np.asarray(owners, dtype=np.int64)
-            ids = symbols.intern_many(v for t in values for v in t).reshape(len(values), arity)
-            order = np.argsort(owner, kind="stable")
-            owner, ids = owner[order], ids[order]
-            per_pattern = np.bincount(owner, minlength=len(self.patterns))
-            start = np.concatenate(([0], np.cumsum(per_pattern)[:-1]))
-            reps = per_pattern[example_patterns]
-            if not reps.sum() or not counts_all.any():
-                base.declare(pred, arity + 1)
-                continue
-            example = np.repeat(np.arange(n), reps)
-            first = np.repeat(start[example_patterns] - np.cumsum(reps) + reps, reps)
-            fact = first + np.arange(len(example))
-            out = np.empty((len(example), arity + 1), dtype=np.int64)
-            out[:, 0] = eids[example]
-            out[:, 1:] = ids[fact]
-            base.add_rows((pred, arity + 1), out)
-        for pred, arity in predicates:
-            base.declare(pred, arity + 1)
-        return base
-
-
-def explicit_clause(clause: Clause) -> Clause:
-    """`clause` with the hidden example argument written out as a first argument.
-
-    `mode(A) :- intersect(A,B).` becomes `mode(Ex,A) :- intersect(Ex,A,B).`, a
-    plain clause over a background that stores interpretations side by side.
-    """
-    from foilkit.terms import COMPARISONS
-
-    head = Atom(clause.head.pred, (_EXAMPLE_VAR, *clause.head.args))
-    body = tuple(
-        lit
-        if lit.atom.pred in COMPARISONS
-        else Literal(Atom(lit.atom.pred, (_EXAMPLE_VAR, *lit.atom.args)), lit.negated)
-        for lit in clause.body
-    )
-    return Clause(head, body)
-
-
-def body_predicates(clauses: Iterable[Clause]) -> set[tuple[str, int]]:
-    """The `(name, arity)` of every relation the clause bodies use (comparisons aside)."""
-    from foilkit.terms import COMPARISONS
-
-    return {lit.atom.key for c in clauses for lit in c.body if lit.atom.pred not in COMPARISONS}
-
-
-def clause_coverage(
-    clauses: Sequence[Clause], patterns: FactPatterns, focus: str
-) -> np.ndarray:
-    """(patterns, clauses) booleans: does clause k hold in fact set p about `focus`?"""
-    from foilkit import Theory
-
-    out = np.zeros((len(patterns.patterns), len(clauses)), dtype=bool)
-    if not clauses or not patterns.patterns:
-        return out
-    ids = np.arange(len(patterns.patterns))
-    base = patterns.background(ids, body_predicates(clauses))
-    tuples = [(int(p), focus) for p in ids]
-    for k, clause in enumerate(clauses):
-        theory = Theory([explicit_clause(clause)], TARGET, 2)
-        out[:, k] = theory.covers(tuples, base)
-    return out
 
 
 # -- one pair of modes -----------------------------------------------------------
@@ -303,7 +141,10 @@ class ModeClassifier:
     `min_per_class` (2) of the LDAs;
     `cascade` "next" (Figure 4: a clause whose LDA says no hands on to the
     next clause) or "first" (the original's code: the first clause that holds
-    decides); `foil`: further `foilkit.FOIL` hyper-parameters; `seed`.
+    decides); `split` (True): a clause whose LDA leaves training errors is
+    split in two by a directional literal where that lowers them
+    (`modal.clause_split`; False: FOIL's clauses as they are); `foil`:
+    further `foilkit.FOIL` hyper-parameters; `seed`.
 
     Learned: `classes_` (the modes, sorted), `pairs_` (one `PairRule` per
     pair), `focus_`, `n_features_in_`, `feature_names_`.
@@ -323,6 +164,7 @@ class ModeClassifier:
         ridge: float = 1e-10,
         min_per_class: int = 2,
         cascade: str = "next",
+        split: bool = True,
         foil: dict | None = None,
         seed: int = 0,
         progress: bool = False,
@@ -338,6 +180,7 @@ class ModeClassifier:
         self.ridge = ridge
         self.min_per_class = min_per_class
         self.cascade = cascade
+        self.split = split
         self.foil = foil
         self.seed = seed
         self.progress = progress
@@ -424,22 +267,28 @@ class ModeClassifier:
 
     def _complete(self, positive: int, negative: int, clauses: Sequence[Clause], X,
                   patterns: FactPatterns, rows: np.ndarray, is_pos: np.ndarray) -> PairRule:
-        """The pair's rule from its clauses: each clause's LDA, the final LDA, the counts."""
-        covered = clause_coverage(clauses, patterns, self.focus_)[patterns.row[rows]]
+        """The pair's rule from its clauses (split by direction first where that helps,
+        `split`): each clause's LDA, the final LDA, the counts."""
+        example_patterns = patterns.row[rows]
         Xp = X[rows]
-        ldas: list[FisherLDA | None] = []
-        stats: dict = {"positives": int(is_pos.sum()), "negatives": int((~is_pos).sum()),
-                       "clauses": []}
-        for k in range(len(clauses)):
-            hit = covered[:, k]
-            tp, fp = int((hit & is_pos).sum()), int((hit & ~is_pos).sum())
-            rate = fp / (tp + fp) if tp + fp else 0.0
-            stats["clauses"].append({"tp": tp, "fp": fp})
-            lda = None
-            if rate > self.lda_fp_rate and min(tp, fp) >= self.min_per_class:
-                lda = self._lda().fit(Xp[hit], is_pos[hit])
-            ldas.append(lda)
-        rule = PairRule(positive, negative, tuple(clauses), tuple(ldas), None, stats)
+
+        def coverage(clauses: Sequence[Clause]) -> np.ndarray:
+            return clause_coverage(clauses, patterns, self.focus_)[example_patterns]
+
+        def errors(clauses: Sequence[Clause], covered: np.ndarray) -> int:
+            # Judged with threshold LDAs: the nearest-point rule recalls every
+            # training row, so its training errors say nothing about separability.
+            rule = self._rungs(positive, negative, clauses, covered, Xp, is_pos, "best")
+            accepted, _ = _waterfall(rule, covered, Xp, self.cascade, with_fn=False)
+            return int((accepted != is_pos).sum())
+
+        if self.split:
+            from modal.clause_split import split_clauses
+
+            clauses = split_clauses(clauses, coverage, errors)
+        covered = coverage(clauses)
+        rule = self._rungs(positive, negative, clauses, covered, Xp, is_pos, self.decision)
+        stats = rule.stats
         accepted, _ = _waterfall(rule, covered, Xp, self.cascade, with_fn=False)
         missed = ~accepted
         fn, tn = int((missed & is_pos).sum()), int((missed & ~is_pos).sum())
@@ -450,8 +299,26 @@ class ModeClassifier:
         ):
             rule.fn_lda = self._lda().fit(Xp[missed], is_pos[missed])
         accepted, _ = _waterfall(rule, covered, Xp, self.cascade)
-        stats["bits"] = _rule_bits(rule, accepted, is_pos)
+        stats["bits"] = rule_bits(rule, accepted, is_pos)
         return rule
+
+    def _rungs(self, positive: int, negative: int, clauses: Sequence[Clause],
+               covered: np.ndarray, Xp: np.ndarray, is_pos: np.ndarray,
+               decision: str) -> PairRule:
+        """The rule's clauses, each with its LDA where it lets through negatives."""
+        ldas: list[FisherLDA | None] = []
+        stats: dict = {"positives": int(is_pos.sum()), "negatives": int((~is_pos).sum()),
+                       "clauses": []}
+        for k in range(len(clauses)):
+            hit = covered[:, k]
+            tp, fp = int((hit & is_pos).sum()), int((hit & ~is_pos).sum())
+            rate = fp / (tp + fp) if tp + fp else 0.0
+            stats["clauses"].append({"tp": tp, "fp": fp})
+            lda = None
+            if rate > self.lda_fp_rate and min(tp, fp) >= self.min_per_class:
+                lda = FisherLDA(decision, self.ridge, self.min_per_class).fit(Xp[hit], is_pos[hit])
+            ldas.append(lda)
+        return PairRule(positive, negative, tuple(clauses), tuple(ldas), None, stats)
 
     # -- revising ------------------------------------------------------------------
 
@@ -468,7 +335,7 @@ class ModeClassifier:
         clauses for the uncovered ones (against all negatives); the LDAs are
         refitted. The pair is learned afresh only when the revision's encoding
         length per example exceeds that of the rule's last fresh theory by
-        more than `REVISE_SLACK`. Pairs not in `kept` are learned afresh.
+        more than `modal.revision.REVISE_SLACK`. Pairs not in `kept` are learned afresh.
         Sets `revised_` to what happened to each pair.
         """
         X, patterns, modes, classes = self._prepare(X, facts, modes, self.focus_,
@@ -481,54 +348,10 @@ class ModeClassifier:
             if old is None:
                 rule, how = self._fit_pair(X, patterns, modes, a, b), "learned"
             else:
-                rule, how = self._revise_pair(X, patterns, modes, old)
+                rule, how = revise_pair(self, X, patterns, modes, old)
             self.pairs_.append(rule)
             self.revised_.append(how)
         return self
-
-    def _revise_pair(self, X, patterns: FactPatterns, modes, old: PairRule
-                     ) -> tuple[PairRule, str]:
-        positive, negative = old.positive, old.negative
-        rows = np.flatnonzero((modes == positive) | (modes == negative))
-        is_pos = modes[rows] == positive
-        covered = clause_coverage(old.clauses, patterns, self.focus_)[patterns.row[rows]]
-        clauses: list[Clause] = []
-        how = []
-        learned = old.stats.get("clauses", ())
-        for k, clause in enumerate(old.clauses):
-            hit = covered[:, k]
-            before = learned[k] if k < len(learned) else {"tp": 1, "fp": 0}
-            rate = before["fp"] / max(before["tp"] + before["fp"], 1)
-            fp = int((hit & ~is_pos).sum())
-            # FOIL grows a clause until it covers no negative: one that covered none and
-            # now does, or whose share of negatives grew past the LDAs' tolerance, grows on.
-            grown = fp > 0 and (before["fp"] == 0 or fp / max(int(hit.sum()), 1) > (
-                rate + self.lda_fp_rate))
-            if grown and len(clause.body) < self.max_body:
-                body = self._foil(patterns, rows[hit], is_pos[hit], positive, negative,
-                                  self.max_body - len(clause.body))
-                if body:
-                    clauses.extend(_conjoin(clause, extra) for extra in body)
-                    how.append("specialised")
-                    continue
-            clauses.append(clause)
-        if how:
-            covered = clause_coverage(clauses, patterns, self.focus_)[patterns.row[rows]]
-        missed = is_pos & ~covered.any(axis=1)
-        # New positives that no clause covers: FOIL's covering loop would go on for them.
-        if missed.sum() > old.stats.get("uncovered", 0):
-            part = missed | ~is_pos
-            extra = self._foil(patterns, rows[part], is_pos[part], positive, negative)
-            if extra:
-                clauses.extend(extra)
-                how.append("extended")
-        rule = self._complete(positive, negative, clauses, X, patterns, rows, is_pos)
-        fresh = old.stats.get("fresh_bits")
-        if fresh is None or rule.stats["bits"] / max(len(rows), 1) > fresh * (1 + REVISE_SLACK):
-            a, b = sorted((positive, negative))
-            return self._fit_pair(X, patterns, modes, a, b), "relearned"
-        rule.stats["fresh_bits"] = fresh
-        return rule, "+".join(how) or "kept"
 
     def _lda(self) -> FisherLDA:
         return FisherLDA(self.decision, self.ridge, self.min_per_class)
@@ -677,7 +500,7 @@ class ModeClassifier:
 _PARAMS = (
     "max_body", "prune_split", "max_fp_rate", "min_accuracy", "mdl", "lda_fp_rate",
     "lda_fn_rate", "decision",
-    "ridge", "min_per_class", "cascade", "foil", "seed", "progress",
+    "ridge", "min_per_class", "cascade", "split", "foil", "seed", "progress",
 )  # fmt: skip
 
 
@@ -743,60 +566,3 @@ def _bar(enabled: bool, total: int):
     from tqdm import tqdm
 
     return tqdm(total=total, desc="mode pairs", unit="pair", leave=False)
-
-
-REVISE_SLACK = 0.25
-"""`revise` relearns a pair when the revision's bits per example exceed the last fresh
-theory's by this share."""
-
-_LITERAL_BITS = 8.0
-"""Bits charged per body literal in `_rule_bits`: about log2 of the candidate literals of
-the spatial vocabulary (a dozen predicates over a few variables)."""
-
-
-def _rule_bits(rule: PairRule, accepted: np.ndarray, is_pos: np.ndarray) -> float:
-    """The rule's two-part encoding length: its literals (and one rung per LDA), then
-    its errors on the pair's rows (`foilkit.mdl.exception_bits`)."""
-    from foilkit import mdl
-
-    size = sum(len(c.body) for c in rule.clauses) + sum(lda is not None for lda in rule.ldas)
-    size += rule.fn_lda is not None
-    fp = int((accepted & ~is_pos).sum())
-    fn = int((~accepted & is_pos).sum())
-    return size * _LITERAL_BITS + mdl.exception_bits(int(accepted.sum()), fp,
-                                                     int((~accepted).sum()), fn)
-
-
-def _conjoin(clause: Clause, extra: Clause) -> Clause:
-    """`clause` with the body of `extra` added, its variables other than the head's
-    renamed apart from those of `clause`."""
-    used = {v.name for lit in clause.body for v in _variables(lit.atom)}
-    used |= {v.name for v in _variables(clause.head)}
-    head_vars = {v.name for v in _variables(extra.head)}
-    fresh = (name for name in _var_names() if name not in used)
-    renamed = {}
-    for lit in extra.body:
-        for v in _variables(lit.atom):
-            if v.name not in head_vars and v.name not in renamed:
-                renamed[v.name] = next(fresh)
-
-    def rename(term):
-        return Var(renamed[term.name]) if isinstance(term, Var) and term.name in renamed else term
-
-    body = tuple(Literal(Atom(lit.atom.pred, tuple(rename(a) for a in lit.atom.args)),
-                         lit.negated) for lit in extra.body)
-    return Clause(clause.head, clause.body + body)
-
-
-def _variables(atom: Atom) -> list[Var]:
-    return [a for a in atom.args if isinstance(a, Var)]
-
-
-def _var_names():
-    """A, B, ..., Z, A1, B1, ...: FOIL's variable names, in order."""
-    import itertools
-    import string
-
-    for n in itertools.count():
-        for letter in string.ascii_uppercase:
-            yield letter if n == 0 else f"{letter}{n}"

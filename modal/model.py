@@ -48,16 +48,15 @@ class ModalModel:
 
     - `target`: the modeled object and property, e.g. "ball.vx"; the object
       is the focus of the spatial facts and the head argument of the clauses.
-    - `features`: the columns the modes' regressions may use: "properties"
-      (every object's non-pose properties, e.g. the velocities; the default),
-      "state" (the whole state vector, the paper's choice) or a list of
-      column labels such as ["ball.vx", "ball.vy"]. With the original's
-      tolerances the whole state lets the regressions fit per-block constants
-      from the static objects' poses; on the physics room, whose modes hold
-      to 1e-12, "state" with `sigma2=1e-22, fit_threshold=1e-10` finds
-      Table 1 from the 120 training blocks, but not from 40 blocks of 100
-      steps, where static columns still tell blocks apart (see
-      bench/results/modal_model.md).
+    - `features`: the columns the modes' regressions may use: "state" (the
+      whole state vector, the paper's choice, which the reproduction uses:
+      stepwise selection by Mallows' Cp keeps only the columns that matter,
+      and on the protocol's 120 blocks it finds Table 1, see
+      bench/results/reproduce.md), "properties" (every object's non-pose
+      properties, e.g. the velocities: our shortcut, the default, for small
+      data sets: on a few short blocks a static object's pose still tells
+      blocks apart and the whole state fits per-block constants) or a list
+      of column labels such as ["ball.vx", "ball.vy"].
     - `lda_features`: the columns the LDAs see, same choices ("properties"
       by default: on the physics room the paper's "state" lets the LDAs
       latch on to absolute positions; see bench/results/modal_model.md).

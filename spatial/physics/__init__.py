@@ -66,8 +66,13 @@ def __getattr__(name: str):
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'spatial.physics' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    loaded = importlib.import_module(f".{module}", __name__)
+    value = getattr(loaded, name)
     globals()[name] = value
+    if module in _LAZY:
+        # Importing submodule `protocol` binds that name to the module; the
+        # package's `protocol` is the function.
+        globals()[module] = getattr(loaded, module)
     return value
 
 

@@ -1,0 +1,164 @@
+"""Revising a mode classifier's pair rules on more examples instead of learning them afresh.
+
+`ModeClassifier.revise` keeps each pair's clauses and checks them on every
+row: a clause that now lets through negatives is specialised (FOIL on the
+rows it covers, its body kept in front, `conjoin`), positives no clause
+covers get clauses of their own, and the rule is judged by its two-part
+encoding length (`rule_bits`) against the pair's last fresh theory.
+"""
+
+from __future__ import annotations
+
+import itertools
+import string
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from foilkit import Atom, Clause, Literal, Var
+from modal.fact_patterns import FactPatterns, clause_coverage
+
+if TYPE_CHECKING:
+    from modal.classifier import ModeClassifier, PairRule
+
+REVISE_SLACK = 0.25
+"""`revise` relearns a pair when the revision's bits per example exceed the last fresh
+theory's by this share."""
+
+_LITERAL_BITS = 8.0
+"""Bits charged per body literal in `rule_bits`: about log2 of the candidate literals of
+the spatial vocabulary (a dozen predicates over a few variables)."""
+
+
+def revise_pair(clf: ModeClassifier, X: np.ndarray, patterns: FactPatterns, modes: np.ndarray,
+                old: PairRule) -> tuple[PairRule, str]:
+    """The pair rule `old` revised on all rows of its two modes, and what was done."""
+    positive, negative = old.positive, old.negative
+    rows = np.flatnonzero((modes == positive) | (modes == negative))
+    is_pos = modes[rows] == positive
+    covered = clause_coverage(old.clauses, patterns, clf.focus_)[patterns.row[rows]]
+    clauses: list[Clause] = []
+    how = []
+    learned = old.stats.get("clauses", ())
+    for k, clause in enumerate(old.clauses):
+        hit = covered[:, k]
+        before = learned[k] if k < len(learned) else {"tp": 1, "fp": 0}
+        rate = before["fp"] / max(before["tp"] + before["fp"], 1)
+        fp = int((hit & ~is_pos).sum())
+        # FOIL grows a clause until it covers no negative: one that covered none and
+        # now does, or whose share of negatives grew past the LDAs' tolerance, grows on.
+        grown = fp > 0 and (before["fp"] == 0 or fp / max(int(hit.sum()), 1) > (
+            rate + clf.lda_fp_rate))
+        if grown and len(clause.body) < clf.max_body:
+            body = clf._foil(patterns, rows[hit], is_pos[hit], positive, negative,
+                             clf.max_body - len(clause.body))
+            if body:
+                clauses.extend(specialise(clause, extra, patterns, clf.focus_) for extra in body)
+                how.append("specialised")
+                continue
+        clauses.append(clause)
+    if how:
+        covered = clause_coverage(clauses, patterns, clf.focus_)[patterns.row[rows]]
+    missed = is_pos & ~covered.any(axis=1)
+    # New positives that no clause covers: FOIL's covering loop would go on for them.
+    if missed.sum() > old.stats.get("uncovered", 0):
+        part = missed | ~is_pos
+        extra = clf._foil(patterns, rows[part], is_pos[part], positive, negative)
+        if extra:
+            clauses.extend(extra)
+            how.append("extended")
+    rule = clf._complete(positive, negative, clauses, X, patterns, rows, is_pos)
+    fresh = old.stats.get("fresh_bits")
+    if fresh is None or rule.stats["bits"] / max(len(rows), 1) > fresh * (1 + REVISE_SLACK):
+        a, b = sorted((positive, negative))
+        return clf._fit_pair(X, patterns, modes, a, b), "relearned"
+    rule.stats["fresh_bits"] = fresh
+    return rule, "+".join(how) or "kept"
+
+
+def rule_bits(rule: PairRule, accepted: np.ndarray, is_pos: np.ndarray) -> float:
+    """The rule's two-part encoding length: its literals (and one rung per LDA), then
+    its errors on the pair's rows (`foilkit.mdl.exception_bits`)."""
+    from foilkit import mdl
+
+    size = sum(len(c.body) for c in rule.clauses) + sum(lda is not None for lda in rule.ldas)
+    size += rule.fn_lda is not None
+    fp = int((accepted & ~is_pos).sum())
+    fn = int((~accepted & is_pos).sum())
+    return size * _LITERAL_BITS + mdl.exception_bits(int(accepted.sum()), fp,
+                                                     int((~accepted).sum()), fn)
+
+
+def conjoin(clause: Clause, extra: Clause) -> Clause:
+    """`clause` with the body of `extra` added, its variables other than the head's
+    renamed apart from those of `clause`."""
+    used = {v.name for lit in clause.body for v in _variables(lit.atom)}
+    used |= {v.name for v in _variables(clause.head)}
+    head_vars = {v.name for v in _variables(extra.head)}
+    fresh = (name for name in _var_names() if name not in used)
+    renamed = {}
+    for lit in extra.body:
+        for v in _variables(lit.atom):
+            if v.name not in head_vars and v.name not in renamed:
+                renamed[v.name] = next(fresh)
+
+    def rename(term):
+        return Var(renamed[term.name]) if isinstance(term, Var) and term.name in renamed else term
+
+    body = tuple(Literal(Atom(lit.atom.pred, tuple(rename(a) for a in lit.atom.args)),
+                         lit.negated) for lit in extra.body)
+    return Clause(clause.head, clause.body + body)
+
+
+def specialise(clause: Clause, extra: Clause, patterns: FactPatterns, focus: str) -> Clause:
+    """`conjoin(clause, extra)`, without `extra`'s binding literal where it is redundant.
+
+    FOIL puts a literal first to bind a head variable that only negated
+    literals name (`foilkit.safe_clauses`); after `clause`'s body, which binds
+    that variable already, it is left out when the clause without it holds
+    on exactly the same fact sets (a literal FOIL chose for its gain differs
+    somewhere, and stays).
+    """
+    joined = conjoin(clause, extra)
+    if not _binder_shaped(clause, extra):
+        return joined
+    shorter = conjoin(clause, Clause(extra.head, extra.body[1:]))
+    same = clause_coverage([joined, shorter], patterns, focus)
+    return shorter if np.array_equal(same[:, 0], same[:, 1]) else joined
+
+
+def _binder_shaped(clause: Clause, extra: Clause) -> bool:
+    """Is `extra`'s first literal positive, on head variables that `clause` binds and the
+    rest of `extra` does not, its other variables named nowhere else in `extra`?"""
+    if not extra.body:
+        return False
+    first, rest = extra.body[0], extra.body[1:]
+    if first.negated or _is_comparison(first):
+        return False
+    head_vars = {v.name for v in _variables(extra.head)}
+    names = {v.name for v in _variables(first.atom)}
+    binds = names & head_vars
+    bound = {v.name for lit in clause.body if not lit.negated and not _is_comparison(lit)
+             for v in _variables(lit.atom)}
+    rest_positive = {v.name for lit in rest if not lit.negated and not _is_comparison(lit)
+                     for v in _variables(lit.atom)}
+    rest_any = {v.name for lit in rest for v in _variables(lit.atom)}
+    return bool(binds) and binds <= bound and not binds & rest_positive and not (
+        (names - head_vars) & rest_any)
+
+
+def _is_comparison(lit: Literal) -> bool:
+    from foilkit.terms import COMPARISONS
+
+    return lit.atom.pred in COMPARISONS
+
+
+def _variables(atom: Atom) -> list[Var]:
+    return [a for a in atom.args if isinstance(a, Var)]
+
+
+def _var_names():
+    """A, B, ..., Z, A1, B1, ...: FOIL's variable names, in order."""
+    for n in itertools.count():
+        for letter in string.ascii_uppercase:
+            yield letter if n == 0 else f"{letter}{n}"

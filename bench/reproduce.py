@@ -3,6 +3,7 @@
     python -m bench.reproduce [--sets A B C] [--jobs N] [--out DIR]
                               [--results bench/results/reproduce.md] [--figures docs/figures]
     python -m bench.reproduce --development [--quick]    # the development seeds instead
+    python -m bench.reproduce --from DIR [--sets A B C]  # the report of finished runs in DIR
 
 Runs the full protocol (120 training and 120 test blocks, 5 orders) once per
 held-out seed set of `spatial.physics.HELDOUT`, through the same code as
@@ -11,8 +12,10 @@ markdown report: the protocol's version and hash, every seed, each set's
 numbers and the headline (the worst set), every baseline with and without
 the spatial facts, Table 1, and the time against the 30-minute target. The
 figures of the first set go to --figures. The report is rewritten after
-each set, so an interrupted run keeps the sets it finished. A section headed
-"## Reading" in an existing report (hand-written) is kept as it is.
+each set, so an interrupted run keeps the sets it finished; `--from` writes
+it from the files of runs made separately (say one set per process). A
+section headed "## Reading" in an existing report (hand-written) is kept as
+it is.
 """
 
 from __future__ import annotations
@@ -119,7 +122,7 @@ def headline(rows: list[dict]) -> list[str]:
     return lines
 
 
-def targets(rows: list[dict]) -> list[str]:
+def targets(rows: list[dict], pending: list[str]) -> list[str]:
     def worst(key: str, high: bool = True) -> float:
         values = [r[key] for r in rows]
         return max(values) if high else min(values)
@@ -127,6 +130,7 @@ def targets(rows: list[dict]) -> list[str]:
     fx = min(factor(r["best vx"], r["vx"]) for r in rows)
     fy = min(factor(r["best vy"], r["vy"]) for r in rows)
     total = sum(r["seconds"] for r in rows)
+    cpu = sum(r["cpu"] or 0.0 for r in rows)
     checks = [
         ("vx error ratio ≤ 0.01, every order of every set", worst("vx"), worst("vx") <= 0.01),
         ("vy error ratio ≤ 0.02, every order of every set", worst("vy"), worst("vy") <= 0.02),
@@ -137,11 +141,17 @@ def targets(rows: list[dict]) -> list[str]:
         ("at most one irregular mode per model", worst("irregular"), worst("irregular") <= 1),
         ("FOIL accuracy on hard vx steps ≥ 0.999, every order",
          worst("foil hard", high=False), worst("foil hard", high=False) >= 0.999),
-        ("the held-out protocol under 30 min (wall, all sets)", total, total < TARGET_SECONDS),
+        ("the held-out protocol under 30 min: wall s, all sets run one after another",
+         total, total < TARGET_SECONDS and not pending),
+        ("the same: CPU s in all processes / 2 cores", cpu / 2,
+         cpu / 2 < TARGET_SECONDS and not pending),
     ]
     lines = ["| target | worst over the sets | met |", "|---|---|---|"]
     for name, value, ok in checks:
         lines.append(f"| {name} | {_n(value)} | {'yes' if ok else '**NO**'} |")
+    if pending:
+        lines += ["", f"Sets {', '.join(pending)} are missing, so no target is met for the "
+                  "protocol as a whole; the values are those of the finished sets."]
     return lines
 
 
@@ -200,10 +210,10 @@ def report(command: str, runs: dict[str, dict], load_start, pending: list[str],
         "and seeds). The modal model's settings: "
         f"`{json.dumps(first['settings']['model_params'])}`.",
         "",
-        "| set | status | training seeds | test seeds | order seed |",
-        "|---|---|---|---|---|",
+        "| set | status | training seeds | test seeds | order seed | run by |",
+        "|---|---|---|---|---|---|",
         *(f"| {n} | {d['seeds']['status']} | {d['seeds']['train']} | {d['seeds']['test']} | "
-          f"{d['seeds']['order_seed']} |" for n, d in runs.items()),
+          f"{d['seeds']['order_seed']} | `{_argv(d)}` |" for n, d in runs.items()),
         "",
     ]
     if pending:
@@ -213,8 +223,8 @@ def report(command: str, runs: dict[str, dict], load_start, pending: list[str],
               "Each set's numbers at 120 training blocks; the ratio is the model's worst order "
               "(mean absolute error over no-change error, vx on the ramp and bounce steps, vy "
               "on all steps); the strongest baseline is the best of every practitioner "
-              "baseline, with and without facts. The headline is the worst set, the last "
-              "column of the targets.", "", *headline(rows), "", *targets(rows), ""]
+              "baseline, with and without facts. The headline is the worst set, the "
+              "targets' middle column.", "", *headline(rows), "", *targets(rows, pending), ""]
     lines += ["## Baselines", ""]
     for n, d in runs.items():
         lines += [*baselines(n, d), ""]
@@ -225,6 +235,11 @@ def report(command: str, runs: dict[str, dict], load_start, pending: list[str],
     for n, d in runs.items():
         lines += [f"### Set {n}", "", "```", d["_report"].strip(), "```", ""]
     return "\n".join(lines) + "\n"
+
+
+def _argv(data: dict) -> str:
+    argv = data["machine"]["argv"]
+    return " ".join(["python -m bench.reproduce", *argv[1:]]) if argv else "?"
 
 
 def keep_reading(path: Path) -> str:
@@ -247,6 +262,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="folder for the run's files (relative to the working directory)")
     parser.add_argument("--results", type=Path, default=Path("bench/results/reproduce.md"))
     parser.add_argument("--figures", type=Path, default=Path("docs/figures"))
+    parser.add_argument("--from", dest="source", type=Path, default=None,
+                        help="write the report from DIR/NAME/results.json of finished runs")
     args = parser.parse_args(argv)
     from modal import experiment
     from modal import report as rep
@@ -264,6 +281,24 @@ def main(argv: list[str] | None = None) -> int:
     load_start = os.getloadavg()
     reading = keep_reading(args.results)
     runs: dict[str, dict] = {}
+    if args.source is not None:
+        for name in names:
+            folder = args.source / name
+            if (folder / "results.json").exists():
+                runs[name] = json.loads((folder / "results.json").read_text())
+                runs[name]["_report"] = (folder / "report.md").read_text()
+        if not runs:
+            raise SystemExit(f"no finished run in {args.source}")
+        first = args.source / next(iter(runs))
+        if args.figures:
+            args.figures.mkdir(parents=True, exist_ok=True)
+            for fig in ("fig5.png", "fig6.png"):
+                shutil.copyfile(first / fig, args.figures / fig)
+        text = report(command, runs, load_start, [n for n in names if n not in runs],
+                      "development" if args.development else "held-out")
+        args.results.write_text(text + ("\n" + reading if reading else ""))
+        print(text)
+        return 0
     for i, name in enumerate(names):
         out = rep.prepare_folder(args.out / name)
         started = time.perf_counter()

@@ -117,8 +117,13 @@ class FactLinearRegression:
         scale = np.sqrt((Z * Z).mean(axis=0))
         scale[scale == 0] = 1.0
         Zs = Z / scale
-        gram = Zs.T @ Zs + self.ridge * len(Zs) * np.eye(Zs.shape[1])
-        self.coef_ = np.linalg.solve(gram, Zs.T @ y) / (scale if y.ndim == 1 else scale[:, None])
+        # Least squares on [Zs; sqrt(ridge n) I] by SVD, not the normal equations: those
+        # square the conditioning, and the answer then depends on BLAS's thread count.
+        k = Zs.shape[1]
+        A = np.vstack([Zs, np.sqrt(self.ridge * len(Zs)) * np.eye(k)])
+        b = np.concatenate([y, np.zeros((k, *y.shape[1:]))])
+        sol = np.linalg.lstsq(A, b, rcond=None)[0]
+        self.coef_ = sol / (scale if y.ndim == 1 else scale[:, None])
         return self
 
     def predict(self, X: object, F: object | None = None) -> np.ndarray:

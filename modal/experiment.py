@@ -53,7 +53,7 @@ TIE_TOL = 1e-9
 
 
 MODEL_PARAMS = {"features": "state", "max_fp_rate": 0.8, "min_accuracy": 0.2, "lda_fp_rate": 0.0,
-                "decision": "best"}
+                "decision": "best", "update": "retrain"}
 """The reproduction's ModalModel: regressions on the whole state, as the paper's system.
 
 FOIL keeps clauses down to 20% precision on their own (max_fp_rate 0.8,
@@ -64,6 +64,11 @@ Every clause with a false positive gets its LDA (lda_fp_rate 0): the step
 after a floor bounce still touches the floor, and is 1% of a clause's cover.
 The LDAs decide by a threshold on the projection ("best"), not by the
 nearest training point, which on a fast bounce can be a separating step.
+The learning curve's `partial_fit` calls retrain the classifier (update
+"retrain"; each point has at least 1.5 times the blocks of the one before,
+above `retrain_fraction`, so every point's classifier is the batch one):
+"revise", the model's default, keeps clauses learned on fewer blocks and
+errs more on vx (bench/results/modal_online.md).
 Chosen on the development seeds (`spatial.physics.DEVELOPMENT_SEEDS`)."""
 
 

@@ -99,7 +99,8 @@ def conjoin(clause: Clause, extra: Clause) -> Clause:
     renamed = {}
     for lit in extra.body:
         for v in _variables(lit.atom):
-            if v.name not in head_vars and v.name not in renamed:
+            # Anonymous variables stay anonymous: each `_` is a variable of its own.
+            if v.name not in head_vars and v.name not in renamed and v.name != "_":
                 renamed[v.name] = next(fresh)
 
     def rename(term):

@@ -209,11 +209,9 @@ def test_partial_fit_specialises_a_clause_that_now_covers_negatives():
     X2, y2, f2 = revisable(600, 1, separating=True)
     model.partial_fit(X2, y2, facts=f2)
     assert model.classifier_ is clf and clf.revised_ == ["specialised"]
-    # FOIL may put a type literal first for a head variable only the negation names
-    # (ball(A)); conjoined after intersect(A,B) it is redundant but harmless.
-    assert [str(c) for c in clf.pairs_[0].clauses] in (
-        ["mode(A) :- intersect(A,B), \\+ rising(A)."],
-        ["mode(A) :- intersect(A,B), ball(A), \\+ rising(A)."])
+    # FOIL puts a type literal first for a head variable only the negation names
+    # (ball(A)); after intersect(A,B), which binds A, it is left out.
+    assert [str(c) for c in clf.pairs_[0].clauses] == ["mode(A) :- intersect(A,B), \\+ rising(A)."]
     X3, y3, f3 = revisable(300, 2, separating=True)
     model.partial_fit(X3, y3, facts=f3)
     assert clf.revised_ == ["kept"]

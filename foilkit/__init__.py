@@ -30,6 +30,8 @@ _LAZY = {
     "Theory": "theory",
     "read_database": "tables",
     "TableError": "tables",
+    "fit_each": "parallel",
+    "ParallelError": "parallel",
 }
 
 __all__ = [

@@ -19,15 +19,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, not {text!r}")
-    return value
+from foilkit.commands import positive_int
 
 
 def _seed(text: str) -> int:
@@ -56,7 +48,7 @@ def register_reproduce(subparsers: argparse._SubParsersAction) -> None:
                         "numbers: 40 training and 40 test blocks (one seed each), 5 orders, "
                         "curves up to 40 blocks; about 65 s of CPU, 2 to 4 minutes wall on "
                         "2 cores (measured: 63 s CPU, 111 s wall)")
-    parser.add_argument("--jobs", type=_positive, default=None, metavar="N",
+    parser.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                         help="processes running orders and baselines side by side "
                         "(default: all cores)")
     parser.add_argument("--seed", type=_seed, default=0, metavar="S",
@@ -139,7 +131,7 @@ def register_rollout(subparsers: argparse._SubParsersAction) -> None:
                         "box-left/floor-bounce-left:201), or a block id of --data")
     parser.add_argument("--data", metavar="FILE",
                         help="a dataset from `foilkit world`, whose block --start names")
-    parser.add_argument("--steps", type=_positive, default=1000, metavar="N",
+    parser.add_argument("--steps", type=positive_int, default=1000, metavar="N",
                         help="steps to predict (default 1000)")
     parser.add_argument("--out", required=True, metavar="FILE",
                         help="the .npz to write: predicted, simulated, labels, error")

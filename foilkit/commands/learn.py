@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import copy
 import json
 import sys
 from collections.abc import Iterator
@@ -19,6 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import TaskError
+from . import positive_int
 
 if TYPE_CHECKING:
     from ..task import Task
@@ -55,6 +57,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--save", metavar="FILE", help="also save the theory to FILE")
     parser.add_argument(
         "--force", action="store_true", help="let --save replace an existing file"
+    )
+    parser.add_argument(
+        "--jobs", type=positive_int, default=1, metavar="N",
+        help="learn the targets of a multi-target .d file N at a time (default 1)",
+    )
+    parser.add_argument(
+        "--backend", choices=("loky", "dask", "ray"), default="loky",
+        help="where --jobs run: loky = processes on this machine (default, extra "
+        "'parallel'), dask = the running Dask client or a local cluster (extra 'dask'), "
+        "ray = Ray (extra 'ray')",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no warnings")
     parser.add_argument(
@@ -136,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
     # Imported here, so that `foilkit learn --help` never loads numpy.
     from ..fileio import atomic_write
     from ..foil import FOIL
+    from ..parallel import fit_each
     from ..task import read_tasks
     from .test import test_score
 
@@ -152,15 +165,20 @@ def run(args: argparse.Namespace) -> int:
             tasks = read_tasks(path, target=args.target)
     if args.save and len(tasks) > 1:
         raise TaskError(f"{path} has {len(tasks)} targets; --save needs one (use --target)")
-    progress = not args.quiet and not args.json and sys.stderr.isatty()
+    parallel = args.jobs > 1 or args.backend != "loky"
+    progress = not args.quiet and not args.json and sys.stderr.isatty() and not parallel
+    if not args.quiet:
+        for warning in (w for task in tasks for w in task.warnings):
+            print(f"warning: {warning}", file=sys.stderr)
+    estimator = FOIL(
+        time_limit=args.time_limit, seed=args.seed, progress=progress, verbose=args.verbose
+    )
+    # One target at a time prints each theory as soon as it is learned; side by side,
+    # all of them come when the last job ends.
+    models = (fit_each(estimator, tasks, args.jobs, args.backend) if parallel
+              else (copy.deepcopy(estimator).fit(task) for task in tasks))
     results = []
-    for task in tasks:
-        if not args.quiet:
-            for warning in task.warnings:
-                print(f"warning: {warning}", file=sys.stderr)
-        model = FOIL(
-            time_limit=args.time_limit, seed=args.seed, progress=progress, verbose=args.verbose
-        ).fit(task)
+    for task, model in zip(tasks, models, strict=True):
         theory = model.theory_
         train = theory.score(task)
         test = test_score(theory, task)

@@ -205,9 +205,10 @@ class Dynamics:
         out = np.empty((S.shape[0], int(n) + 1, S.shape[1]))
         out[:, 0] = S
         steppers = self._compiled()
+        streams = self._streams(steppers)
         for t in range(int(n)):
             try:
-                S = self._advance(S, steppers)
+                S = self._advance(S, steppers, streams)
             except ModalError as err:
                 raise ModalError(f"step {t + 1} of the rollout: {err}") from None
             out[:, t + 1] = S
@@ -255,21 +256,29 @@ class Dynamics:
             steppers = self._steppers = [_Stepper(m) for m in self.models_.values()]
         return steppers
 
-    def _advance(self, S: np.ndarray, steppers: list) -> np.ndarray:
-        from spatial import block_facts
+    def _streams(self, steppers: list) -> dict:
+        """A `spatial.FactStream` per (focus, k) the models read: only the objects
+        whose pose is a target move, so the others are placed once per rollout."""
+        from spatial import FactStream
 
+        moving = [t.split(".")[0] for t in self.targets_ if t.split(".")[1] in _POSE]
+        return {(s.focus, s.k): FactStream(self.layout_, s.focus, s.k, moving=moving)
+                for s in steppers}
+
+    def _advance(self, S: np.ndarray, steppers: list, streams: dict) -> np.ndarray:
         d = S.shape[1]
-        facts: dict[str, list] = {}
+        facts: dict[tuple, tuple[list, list[bytes]]] = {}
         Z = np.empty((S.shape[0], d + len(steppers)))
         Z[:, :d] = S
         for j, stepper in enumerate(steppers):
-            focus = stepper.focus
-            if focus not in facts:
+            key = stepper.focus, stepper.k
+            if key not in facts:
                 try:
-                    facts[focus] = block_facts(S, self.layout_, focus, stepper.k)
+                    sets = streams[key](S)
                 except Exception as err:
                     raise ModalError(f"no spatial facts for the predicted state: {err}") from None
-            Z[:, d + j] = stepper.predict(Z[:, :d + j], facts[focus])
+                facts[key] = sets, [fs.rows.tobytes() for fs in sets]
+            Z[:, d + j] = stepper.predict(Z[:, :d + j], *facts[key])
         out = S.copy()
         out[:, self.target_columns_] = Z[:, d:]
         return out
@@ -376,16 +385,20 @@ class _Stepper:
             self.intercept = np.array([m.intercept_ for m in model.modes_])
         self.classifier = model.classifier_
         self.clauses = [] if self.classifier is None else self.classifier.clauses()
-        self.cache: dict[bytes, np.ndarray] = {}
+        # Fact set (its rows' bytes) -> row of `table`, the clauses' coverage.
+        self.index: dict[bytes, int] = {}
+        self.table = np.zeros((0, len(self.clauses)), dtype=bool)
 
-    def predict(self, Z: np.ndarray, facts: list) -> np.ndarray:
+    def predict(self, Z: np.ndarray, facts: list, keys: list[bytes]) -> np.ndarray:
+        """The target's next values; `keys[i]` identifies the fact set `facts[i]`."""
         out = Z[:, self.target_column].copy()
         if not self.n_modes:
             return out
         if self.classifier is None:
             modes = np.zeros(len(Z), dtype=np.int64)
         else:
-            modes = self.classifier.vote(Z[:, self.lda_columns], self._coverage(facts))["modes"]
+            covered = self._coverage(facts, keys)
+            modes = self.classifier.vote(Z[:, self.lda_columns], covered)["modes"]
         known = modes < self.n_modes
         if known.all():
             return np.einsum("ij,ji->i", Z[:, self.columns], self.coef[:, modes]) + (
@@ -395,27 +408,23 @@ class _Stepper:
             self.intercept[picked])
         return out
 
-    def _coverage(self, facts: list) -> np.ndarray:
+    def _coverage(self, facts: list, keys: list[bytes]) -> np.ndarray:
+        """(rows, clauses) coverage, looked up by fact set: `table[index[key]]`."""
         from modal.classifier import FactPatterns, clause_coverage
 
-        keys = [_fact_key(f) for f in facts]
-        cache = self.cache
-        missing = [i for i, key in enumerate(keys) if key not in cache]
-        if missing:
-            patterns = FactPatterns([facts[i] for i in missing])
+        index = self.index
+        ids = [index.get(key, -1) for key in keys]
+        if -1 in ids:
+            missing: dict[bytes, int] = {}
+            for i, (key, known) in enumerate(zip(keys, ids, strict=True)):
+                if known < 0:
+                    missing.setdefault(key, i)
+            patterns = FactPatterns([facts[i] for i in missing.values()])
             covered = clause_coverage(self.clauses, patterns, self.focus)[patterns.row]
-            for i, row in zip(missing, covered, strict=True):
-                cache[keys[i]] = row
-        return np.stack([cache[key] for key in keys])
-
-
-def _fact_key(facts) -> bytes:
-    """The facts of one step as bytes: (predicate, object, object) numbers of a
-    `spatial.FactSet` over the dynamics' one layout, so equal keys are equal facts."""
-    rows = facts._rows
-    if not isinstance(rows, np.ndarray):
-        rows = np.asarray(rows, dtype=np.int64)
-    return rows.tobytes()
+            index.update((key, len(self.table) + j) for j, key in enumerate(missing))
+            self.table = np.concatenate([self.table, covered])
+            ids = [index[key] for key in keys]
+        return self.table[ids]
 
 
 def _check_targets(targets: object, layout) -> list[str]:

@@ -7,6 +7,8 @@
 - `facts(scene, focus, k)`, `block_facts(states, layout, focus, k)`: ground
   atoms of the predicates in `PREDICATES` plus one type predicate per object,
   restricted to the focus object and its neighbourhood, as `FactSet`s.
+- `FactStream(layout, focus, k, moving=...)`: `block_facts` of the same scenes
+  step after step, placing only the objects that move.
 - `block_factbase(states, layout, focus, k)`: the same facts for a whole
   stack of steps as one interpretations `foilkit.FactBase` (each relation
   with the example id as its first column), without building atoms.
@@ -29,7 +31,7 @@ from .errors import SceneError
 # `from .facts import facts` rebinds the name `spatial.facts` from the
 # submodule to the function, which is what users call; the module's other
 # names stay reachable with `from spatial.facts import ...`.
-from .facts import FactSet, block_factbase, block_facts, facts, neighbours
+from .facts import FactSet, FactStream, block_factbase, block_facts, facts, neighbours
 from .layout import POSE, Layout, ObjectSpec, Shape
 from .predicates import MARGIN, PREDICATES, Pairs, Predicate, describe
 from .scene import Scene, SceneObject
@@ -39,6 +41,7 @@ __all__ = [
     "POSE",
     "PREDICATES",
     "FactSet",
+    "FactStream",
     "Layout",
     "ObjectSpec",
     "Pairs",

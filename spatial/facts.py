@@ -90,6 +90,20 @@ class FactSet:
             )
         return self._atoms
 
+    @property
+    def rows(self) -> np.ndarray:
+        """The facts as a read-only (facts, 3) int array of (predicate, A, B) numbers:
+        the predicate indexes `predicates()`, A and B index the objects of the
+        scene or layout the facts came from (B repeats A for a type fact), in
+        stored order. Fact sets of one layout and predicate table hold equal
+        facts in the same order when these rows are equal."""
+        rows = self._rows
+        if not isinstance(rows, np.ndarray) or rows.flags.writeable:
+            rows = np.array(rows, dtype=np.int64).reshape(-1, 3)
+            rows.setflags(write=False)
+            self._rows = rows
+        return rows
+
     def _row_list(self) -> list:
         rows = self._rows
         return rows.tolist() if isinstance(rows, np.ndarray) else rows
@@ -297,16 +311,28 @@ def _emit(
     names = placed.layout.names
     focus_name = None if focus is None else names[focus]
     # Steps mostly repeat a few neighbourhoods: name each distinct one once.
-    patterns, which = np.unique(keep, axis=0, return_inverse=True)
-    kept = [tuple(names[i] for i in np.flatnonzero(p).tolist()) for p in patterns]
+    patterns, first, which = np.unique(_pattern_codes(keep), return_index=True,
+                                       return_inverse=True)
+    kept = [tuple(names[i] for i in np.flatnonzero(keep[s]).tolist()) for s in first.tolist()]
     which = which.reshape(-1).tolist()
     order = np.argsort(step, kind="stable")
     rows = rows[order]
+    # Each fact set's rows are a view of this array (FactSet.rows hands them out).
+    rows.setflags(write=False)
     cuts = np.searchsorted(step[order], np.arange(placed.steps + 1)).tolist()
     return [
         FactSet(vocab, consts, rows[cuts[s]:cuts[s + 1]], kept[which[s]], focus_name)
         for s in range(placed.steps)
     ]
+
+
+def _pattern_codes(keep: np.ndarray) -> np.ndarray:
+    """One integer per row of a (steps, objects) bool array, equal when the rows are:
+    the row's bits (a 1-D unique is far cheaper than one over rows), or for
+    more than 62 objects the row's bytes."""
+    if keep.shape[1] <= 62:
+        return keep @ (np.int64(1) << np.arange(keep.shape[1], dtype=np.int64))
+    return np.unique(keep, axis=0, return_inverse=True)[1].reshape(-1)
 
 
 def _pair_distances(placed: Placement, t: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -447,6 +473,75 @@ def block_facts(
 
 
 _FEW_STEPS = 2
+
+
+class FactStream:
+    """`block_facts` of the same scenes step after step, when only some objects move.
+
+    A rollout or a planner advances a stack of scenes (one per row) in which
+    most objects stay put. Called with each new (scenes, layout.size) state
+    array, the stream places the objects outside `moving` once, with the
+    distances between them, and from then on only the moving ones; the fact
+    sets are those `block_facts(states, layout, focus, k)` gives, fact for
+    fact and in the same order. When the pose of a non-moving object changes
+    (or the number of scenes does), it starts again from those states.
+
+        >>> from spatial import Scene, SceneObject
+        >>> scene = Scene([SceneObject("b", "ball", 0.5, 0, 0.5),
+        ...                SceneObject("f", "box", [(-1, -1), (1, -1), (1, 0), (-1, 0)], 0, 0)])
+        >>> stream = FactStream(scene.layout, "b", moving=["b"])
+        >>> states = np.tile(scene.to_state(), (3, 1))
+        >>> states[:, 1] = [0.5, 2.0, 0.4]
+        >>> [len(fs) for fs in stream(states)] == [len(fs) for fs in block_facts(
+        ...     states, scene.layout, "b")]
+        True
+    """
+
+    def __init__(
+        self,
+        layout: Layout,
+        focus: str | None = None,
+        k: int = 1,
+        *,
+        moving: Sequence[str],
+        contact_eps: float | None = None,
+        predicates: Sequence[Predicate] = PREDICATES,
+    ) -> None:
+        if not isinstance(layout, Layout):
+            raise SceneError(f"FactStream needs a spatial.Layout, not {type(layout).__name__}")
+        self.layout = layout
+        self.focus = focus
+        self._index = None if focus is None else _focus_index(layout, focus)
+        self.k = _check_k(k)
+        if isinstance(moving, str):
+            raise SceneError(f"moving must be a list of object names, not the string {moving!r}")
+        mask = np.zeros(len(layout), dtype=bool)
+        for name in moving:
+            mask[_focus_index(layout, name)] = True
+        self.moving = tuple(n for n, m in zip(layout.names, mask.tolist(), strict=True) if m)
+        self._mask = mask
+        # Only poses place an object: the other objects' extra properties may change.
+        self._fixed = layout.pose_columns()[~mask].reshape(-1)
+        self.contact_eps = check_contact_eps(contact_eps)
+        self.predicates = _check_predicates(predicates)
+        self._base: Placement | None = None
+        self._values: np.ndarray | None = None
+
+    def __call__(self, states: np.ndarray) -> list[FactSet]:
+        """The fact sets of every row of `states`, as `block_facts` gives them."""
+        arr = np.asarray(states, dtype=np.float64)
+        if arr.ndim != 2:
+            raise SceneError(f"a FactStream takes a (scenes, {self.layout.size}) array, not "
+                             f"{arr.shape}")
+        arr = self.layout.check_states(arr)
+        fixed = arr[:, self._fixed]
+        if self._base is None or len(arr) != self._base.steps or not np.array_equal(
+                fixed, self._values):
+            self._base = placed = Placement(arr, self.layout, self.contact_eps)
+            self._values = fixed.copy()
+        else:
+            placed = self._base.moved(arr, self._mask)
+        return _emit(placed, self._index, self.k, self.predicates)
 
 
 def block_factbase(

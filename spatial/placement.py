@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 import shapely
 
+from .errors import SceneError
 from .layout import Layout, Shape, check_contact_eps
 
 if TYPE_CHECKING:
@@ -180,8 +181,10 @@ class PlacedScene:
                 gap = 0.0
             out.append(max(gap - (ri + rj), 0.0))
         if polygons:
-            pa = [a[k] for k in polygons]
-            pb = [b[k] for k in polygons]
+            # Each pair in one order: shapely's distance may differ in the last bit
+            # with the order of its arguments.
+            pa = [min(a[k], b[k]) for k in polygons]
+            pb = [max(a[k], b[k]) for k in polygons]
             self._make(pa + pb)
             gaps = shapely.distance(self._geoms[pa], self._geoms[pb]).tolist()
             for k, gap in zip(polygons, gaps, strict=True):
@@ -369,35 +372,44 @@ class Placement:
         self.bounds = (x - self.radius, y - self.radius, x + self.radius, y + self.radius)
         # Polygons, and circles that are ellipses at some step, get vertices.
         poly = np.flatnonzero(~round_.all(axis=0))
-        self._world = self._place_polygons(poly, local, round_[:, poly], x, y, rot, sx, sy)
+        self._column[poly] = np.arange(len(poly))
+        verts = local.vertices[poly]
+        if local.is_circle[poly].any():
+            verts = _with_ellipses(local, poly)
+        self._local_verts = verts
+        self._world = self._place_polygons(poly, verts, round_[:, poly], x, y, rot, sx, sy)
+        self._measure_extent(check_contact_eps(contact_eps))
+        self._base: Placement | None = None
+        self._moving = np.zeros(n, dtype=bool)
+
+    def _measure_extent(self, contact_eps: float | None) -> None:
+        """`size`, `slack` and `eps` from the bounds."""
         lo_x, lo_y, hi_x, hi_y = self.bounds
-        if n:
+        steps = self.steps
+        if lo_x.shape[1]:
             self.size = np.maximum(hi_x.max(axis=1) - lo_x.min(axis=1),
                                    hi_y.max(axis=1) - lo_y.min(axis=1))
+            far = np.max([np.abs(p).max(axis=1) for p in self.bounds], axis=0)
         else:
-            self.size = np.zeros(steps)
+            self.size = far = np.zeros(steps)
         # How far rounding may put a computed distance outside its bounds; it
         # grows with the coordinates, wherever the scene sits.
-        far = np.max([np.abs(p).max(axis=1) for p in self.bounds], axis=0) if n else self.size
         self.slack = 1e-12 * (self.size + far)
-        contact_eps = check_contact_eps(contact_eps)
         if contact_eps is None:
             self.eps = 1e-9 * self.size
         else:
             self.eps = np.full(steps, float(contact_eps))
+        self._contact_eps = contact_eps
 
     def _place_polygons(
-        self, idx: np.ndarray, local: _LocalShapes, round_: np.ndarray, *pose: np.ndarray
+        self, idx: np.ndarray, verts: np.ndarray, round_: np.ndarray, *pose: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """World vertices, x and y each (steps, polygons, m), of objects `idx`.
+        """World vertices, x and y each (steps, polygons, m), of objects `idx` with
+        own-frame vertices `verts` (polygons, m, 2).
 
         Sets their bounds and reference points, except at steps where an
         object is a round circle (`round_`, (steps, polygons)).
         """
-        self._column[idx] = np.arange(len(idx))
-        verts = local.vertices[idx]
-        if local.is_circle[idx].any():
-            verts = _with_ellipses(local, idx)
         x, y, rot, sx, sy = (p[:, idx, None] for p in pose)
         c, s = np.cos(rot), np.sin(rot)
         vx, vy = verts[:, :, 0], verts[:, :, 1]
@@ -410,6 +422,59 @@ class Placement:
         for plane, value in zip(planes, found, strict=True):
             plane[:, idx] = np.where(round_, plane[:, idx], value)
         return wx, wy
+
+    def moved(self, states: np.ndarray, objects: np.ndarray) -> Placement:
+        """The placement of the same scenes with new `states` in which only the objects
+        `objects` (a bool mask over the layout) may have moved.
+
+        The other objects' vertices, shapely polygons and the distances between
+        them are this placement's, not recomputed: equal, number for number, to
+        `Placement(states, layout)`, at the cost of placing the moving objects.
+        A moving object that needs vertices where this placement has none (a
+        circle that became an ellipse) gets a placement made from scratch.
+        """
+        base = self if self._base is None else self._base
+        states = base.layout.check_states(states)
+        moving = np.asarray(objects, dtype=bool) | self._moving
+        if states.shape[0] != base.steps or moving.shape != self._moving.shape:
+            raise SceneError(f"moved() takes {base.steps} states and a mask of "
+                             f"{len(self._moving)} objects, not {len(states)} and {moving.shape}")
+        cols = base.layout.pose_columns()
+        x, y, rot, sx, sy = (states[:, cols[moving, j]] for j in range(5))
+        local = _local_shapes(base.layout)
+        idx = np.flatnonzero(moving)
+        round_ = local.is_circle[idx] & (np.abs(sx) == np.abs(sy))
+        if (~round_.all(axis=0) & (base._column[idx] < 0)).any():
+            return Placement(states, base.layout, base._contact_eps)
+        new = object.__new__(Placement)
+        new.layout, new.steps, new._base, new._moving = base.layout, base.steps, base, moving
+        new._column = base._column
+        # A moving object's polygons are made step by step, as for any that moves.
+        new._static = base._static & ~moving
+        new._geoms = base._geoms.copy()
+        new._geoms[:, idx] = None
+        new._made = base._made.copy()
+        new._made[:, idx] = False
+        new.radius = base.radius.copy()
+        new.radius[:, idx] = np.abs(sx) * np.where(round_, local.radius[idx], 0.0)
+        r = new.radius[:, idx]
+        new.bounds = tuple(p.copy() for p in base.bounds)
+        for plane, value in zip(new.bounds, (x - r, y - r, x + r, y + r), strict=True):
+            plane[:, idx] = value
+        new._ref_x, new._ref_y = base._ref_x.copy(), base._ref_y.copy()
+        new._ref_x[:, idx], new._ref_y[:, idx] = x, y
+        new._world, new._local_verts = base._world, base._local_verts
+        poly = idx[base._column[idx] >= 0]
+        if len(poly):
+            pose = [states[:, cols[:, j]] for j in range(5)]
+            full = np.abs(pose[3]) == np.abs(pose[4])
+            wx, wy = new._place_polygons(poly, base._local_verts[base._column[poly]],
+                                         (local.is_circle & full)[:, poly], *pose)
+            new._world = tuple(w.copy() for w in base._world)
+            for world, placed in zip(new._world, (wx, wy), strict=True):
+                world[:, base._column[poly]] = placed
+        new._measure_extent(base._contact_eps)
+        return new
 
     def _make(self, t: np.ndarray, i: np.ndarray) -> None:
         """Make the shapely polygons of objects `i[k]` at steps `t[k]` that are missing."""
@@ -459,10 +524,37 @@ class Placement:
         polygons = (ra == 0) & (rb == 0)
         if polygons.any():
             tt, aa, bb = t[polygons], a[polygons], b[polygons]
-            self._make(np.concatenate([tt, tt]), np.concatenate([aa, bb]))
-            gap[polygons] = shapely.distance(self._geoms[tt, aa], self._geoms[tt, bb])
+            if self._base is None:
+                gap[polygons] = self._polygon_distances(tt, aa, bb)
+            else:
+                fixed = ~(self._moving[aa] | self._moving[bb])
+                gap[np.flatnonzero(polygons)[fixed]] = self._base._fixed_distances(
+                    tt[fixed], aa[fixed], bb[fixed])
+                if not fixed.all():
+                    rest = np.flatnonzero(polygons)[~fixed]
+                    gap[rest] = self._polygon_distances(tt[~fixed], aa[~fixed], bb[~fixed])
         gap -= ra + rb
         return np.maximum(gap, 0.0, out=gap)
+
+    def _polygon_distances(self, t: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        # In one order, as PlacedScene.distances measures them.
+        a, b = np.minimum(a, b), np.maximum(a, b)
+        self._make(np.concatenate([t, t]), np.concatenate([a, b]))
+        return shapely.distance(self._geoms[t, a], self._geoms[t, b])
+
+    def _fixed_distances(self, t: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """`_polygon_distances` of pairs of objects that stay put in the placements `moved`
+        makes from this one, each measured once and kept."""
+        cache = getattr(self, "_pairs", None)
+        if cache is None:
+            n = len(self.layout)
+            cache = self._pairs = np.full((self.steps, n, n), np.nan)
+        out = cache[t, a, b]
+        todo = np.isnan(out)
+        if todo.any():
+            out[todo] = cache[t[todo], a[todo], b[todo]] = self._polygon_distances(
+                t[todo], a[todo], b[todo])
+        return out
 
     def gaps_from(self, focus: int) -> tuple[np.ndarray, np.ndarray]:
         """(steps, objects) lower and upper bounds of the distances from `focus`.

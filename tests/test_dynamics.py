@@ -86,6 +86,43 @@ def test_rollout_follows_the_simulator(room):
     assert (err < 1e-9).sum() >= len(starts) - 2
 
 
+def test_rollout_is_the_models_stepped_on_facts_from_scratch(room, monkeypatch):
+    """The rollout's fact sets at every step are those of each predicted scene made
+    from scratch, and its path is each model's own predict on them, bit for bit."""
+    import spatial
+
+    dyn, _, test = room
+    starts, _ = starts_and_truth(test)
+    lay = test.layout
+    seen = []
+    call = spatial.FactStream.__call__
+
+    def record(self, states):
+        got = call(self, states)
+        seen.append((states.copy(), got))
+        return got
+
+    monkeypatch.setattr(spatial.FactStream, "__call__", record)
+    path = dyn.rollout(starts, 60)
+    monkeypatch.undo()
+    assert len(seen) == 60
+    for t, (states, got) in enumerate(seen):
+        assert np.array_equal(states, path[:, t])
+        scratch = [spatial.facts(Scene.from_state(row, lay), "ball") for row in states]
+        assert got == scratch
+        assert [list(g) for g in got] == [list(s) for s in scratch]
+    S = starts
+    for t in range(60):
+        facts = [spatial.facts(Scene.from_state(row, lay), "ball") for row in S]
+        Z, nxt = S, S.copy()
+        for col, model in zip(dyn.target_columns_, dyn.models_.values(), strict=True):
+            value = model.predict(Z, facts=facts)
+            Z = np.column_stack([Z, value])
+            nxt[:, col] = value
+        S = nxt
+        assert np.array_equal(S, path[:, t + 1]), t
+
+
 def test_a_scene_and_another_object_order(room):
     dyn, _, test = room
     start = test.states[0]

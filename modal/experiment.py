@@ -32,19 +32,15 @@ trained once. The model learns online, in each order's sequence.
 from __future__ import annotations
 
 import importlib
-import os
-import signal
-import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
-from multiprocessing import get_context
 from typing import Any
 
 import numpy as np
 
 from modal.errors import ModalError
+from modal.task_pool import cpu_seconds, default_jobs, run_tasks
 
 MODELS = ("vx", "vy")
 TARGETS = {"vx": "ball.vx", "vy": "ball.vy"}
@@ -507,7 +503,7 @@ def run(
     """Run the whole protocol; `jobs` processes (default: all cores), 1 runs in this process."""
     check_settings(settings)
     start = time.perf_counter()
-    cpu_start = _cpu_seconds()
+    cpu_start = cpu_seconds()
     jobs = default_jobs() if jobs is None else jobs
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ModalError(f"jobs must be a positive integer, got {jobs!r}")
@@ -552,24 +548,8 @@ def run(
     results.timing["jobs"] = jobs
     results.seconds = time.perf_counter() - start
     results.timing["total experiment wall"] = results.seconds
-    results.timing["total experiment cpu"] = _cpu_seconds() - cpu_start
+    results.timing["total experiment cpu"] = cpu_seconds() - cpu_start
     return results
-
-
-def _cpu_seconds() -> float:
-    """CPU seconds of this process and of its finished children (the worker processes)."""
-    import resource
-
-    own = resource.getrusage(resource.RUSAGE_SELF)
-    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
-
-
-def default_jobs() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
 
 
 def _practical_regression(*args: Any) -> dict[str, Any]:
@@ -592,84 +572,7 @@ _FUNCS: dict[str, Callable[..., dict[str, Any]]] = {
 
 def _execute(ctx: Context, tasks: list[tuple[str, tuple]], jobs: int, progress: bool
              ) -> dict[tuple[str, tuple], dict[str, Any]]:
-    from tqdm import tqdm
-
-    bar = tqdm(total=len(tasks), desc="reproduce", unit="task", disable=None if progress else True)
-    done = {}
-    try:
-        if jobs == 1:
-            _init_worker(ctx, None)
-            for kind, args in tasks:
-                try:
-                    done[kind, args] = _FUNCS[kind](*args)
-                except Exception as err:
-                    done[kind, args] = _failed(kind, args, err)
-                bar.update()
-            return done
-        pool = ProcessPoolExecutor(
-            max_workers=min(jobs, len(tasks)), mp_context=get_context("spawn"),
-            initializer=_init_worker, initargs=(ctx, 1),
-        )
-        try:
-            futures = _submit_all(pool, tasks)
-            for future in as_completed(futures):
-                kind, args = futures[future]
-                try:
-                    done[kind, args] = future.result()
-                except Exception as err:
-                    done[kind, args] = _failed(kind, args, err)
-                bar.update()
-        except BaseException:
-            _stop(pool)
-            raise
-        pool.shutdown()
-        return done
-    finally:
-        bar.close()
-
-
-def _submit_all(pool: ProcessPoolExecutor, tasks: list[tuple[str, tuple]]) -> dict:
-    """Submit every task from a thread that blocks Ctrl-C: the workers it starts inherit
-    the mask, so a Ctrl-C to the whole process group reaches only this process, which ends
-    them (each would print a traceback of its own); this thread stays free to take it."""
-    futures: dict = {}
-
-    def submit() -> None:
-        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-        try:
-            for kind, args in tasks:
-                futures[pool.submit(_FUNCS[kind], *args)] = (kind, args)
-        except RuntimeError:
-            pass  # the pool was shut down by an interrupt meanwhile
-
-    thread = threading.Thread(target=submit, name="submit", daemon=True)
-    thread.start()
-    thread.join()
-    return futures
-
-
-# The manager threads of pools ended by `_stop`, kept to the end of the process. A
-# thread object dropped as its thread finishes takes the last reference to the pool's
-# queues with it, in a thread the interpreter may freeze at exit between unlinking a
-# semaphore and telling multiprocessing's resource tracker, which then warns on stderr
-# of a leak. Kept, the semaphores are released by multiprocessing's exit handler in the
-# main thread.
-_STOPPED: list = []
-
-
-def _stop(pool: ProcessPoolExecutor) -> None:
-    """End the workers now (an interrupt, a failed task), not after their running tasks."""
-    _STOPPED.append(pool._executor_manager_thread)
-    # The pool's own table (shutdown forgets it; a submit starting a worker meanwhile adds to it).
-    table = pool._processes or {}
-    pool.shutdown(wait=False, cancel_futures=True)
-    processes = list(table.values())
-    for process in processes:
-        process.terminate()
-    for process in processes:
-        process.join(1)
-        if process.is_alive():
-            process.kill()
+    return run_tasks(tasks, _FUNCS, jobs, progress, _init_worker, ctx, _failed)
 
 
 def _failed(kind: str, args: tuple, err: Exception) -> dict[str, Any]:

@@ -252,7 +252,7 @@ def apply_bias(bias: Bias, key: Key, background: FactBase, bk: Path, warnings: l
 
     types = keyed(bias.types, "type")
     directions = keyed(bias.directions, "direction")
-    _check_type_kinds(bias, types, background)
+    _warn_mixed_types(bias, types, background, warnings)
     return {
         "body_preds": body if bias.body else None,
         "types": types or None,
@@ -264,10 +264,14 @@ def apply_bias(bias: Bias, key: Key, background: FactBase, bk: Path, warnings: l
     }
 
 
-def _check_type_kinds(bias: Bias, types: dict[Key, tuple[str, ...]], background: FactBase) -> None:
-    """A type may not hold numbers in one argument and atoms in another."""
+def _warn_mixed_types(bias: Bias, types: dict[Key, tuple[str, ...]], background: FactBase,
+                      warnings: list[str]) -> None:
+    """A type holding numbers in one argument and atoms in another is Prolog as usual
+    (Popper's iggp and alzheimer tasks have such types), but its values can only be
+    compared for equality: no threshold literal is tried on it. Warned once per type."""
     kinds = background.types()
     seen: dict[str, tuple[str, str]] = {}
+    warned: set[str] = set()
     for key, names in types.items():
         if key not in kinds or not len(background.relation(*key)):
             continue
@@ -275,10 +279,12 @@ def _check_type_kinds(bias: Bias, types: dict[Key, tuple[str, ...]], background:
             place = f"argument {position + 1} of {key[0]}/{key[1]}"
             if type_name not in seen:
                 seen[type_name] = (kind, place)
-            elif seen[type_name][0] != kind:
+            elif seen[type_name][0] != kind and type_name not in warned:
+                warned.add(type_name)
                 other_kind, other_place = seen[type_name]
                 line = bias.types[key[0]][1]
-                raise TaskError(
+                warnings.append(
                     f"{bias.where(line)}: type {type_name} holds {kind}s in {place} but "
-                    f"{other_kind}s in {other_place}"
+                    f"{other_kind}s in {other_place}: its values are compared by equality "
+                    "only (no threshold literals)"
                 )

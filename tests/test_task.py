@@ -1,9 +1,12 @@
 """Task: validation, interpretations, task directories."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from foilkit import FactBase, TaskError
+import foilkit
+from foilkit import FOIL, FactBase, TaskError
 from foilkit.task import Task
 from foilkit.terms import Atom, Const
 
@@ -301,15 +304,23 @@ def test_type_arity_differs_from_declaration_data_or_examples(tmp_path):
             Task.from_directory(tmp_path)
 
 
-def test_type_holding_numbers_and_atoms_is_a_clash(tmp_path):
-    bk = BK + "age(bob,42).\n"
-    bias = "type(parent,(person,person)).\ntype(age,(person,person)).\n"
-    with pytest.raises(
-        TaskError,
-        match=r"bias.pl:2: type person holds numbers in argument 2 of age/2 but atoms in "
-        r"argument 1 of parent/2",
-    ):
-        Task.from_directory(make_task(tmp_path, bk=bk, bias=bias))
+def test_type_holding_numbers_and_atoms_is_warned_and_learned(tmp_path):
+    # As in Popper's iggp tasks: a type whose values are numbers in one predicate and
+    # atoms in another. Prolog takes it; the type only loses threshold literals.
+    example = Path(foilkit.__file__).parent / "examples" / "grandparent" / "train"
+    bk = (example / "bk.pl").read_text() + "age(adam,42).\nage(ada,70).\n"
+    bias = (example / "bias.pl").read_text() + "body_pred(age,2).\ntype(age,(person,person)).\n"
+    task = Task.from_directory(
+        make_task(tmp_path, bk=bk, exs=(example / "exs.pl").read_text(), bias=bias)
+    )
+    line = bias.count("\n")
+    assert [w for w in task.warnings if "type person" in w] == [
+        f"{tmp_path / 'bias.pl'}:{line}: type person holds numbers in argument 2 of age/2 but "
+        "atoms in argument 1 of parent/2: its values are compared by equality only (no "
+        "threshold literals)"
+    ]
+    theory = FOIL().fit(task).theory_
+    assert str(theory) == "grandparent(A,B) :- parent(A,C), parent(C,B)."
 
 
 def test_example_that_is_not_pos_or_neg(tmp_path):

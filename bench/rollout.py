@@ -1,16 +1,17 @@
 """Rollout benchmark: `modal.Dynamics` rolled 1,000 steps forward against the simulator.
 
-    nice python -m bench.rollout [--test-seeds 301,302,303] [--train-steps 200] [--quick]
+    nice python -m bench.rollout [--sets A,B,C] [--dev] [--train-steps 200] [--quick]
 
 Writes bench/results/rollout.md (or the file --out names).
 
-Training data: the protocol's 120 blocks (`spatial.physics.TRAIN_SEEDS`, the
-40 configurations x seeds 0, 1, 2, 200 steps each; `--train-steps` runs the
-same blocks longer). Test data, one set per held-out seed: the 40
-configurations run for 1,000 steps, started from the state each block
-starts from; the truth is the simulator (pymunk), step for step. The
-held-out seeds 301, 302, 303 were not looked at while the model's settings
-were chosen; development used seed 201 (the issue's test seed) and 202.
+Data, one run per held-out seed set of the frozen protocol
+(`spatial.physics.HELDOUT`, sets A, B and C, never used while developing):
+training on the set's three training seeds (the 40 configurations each,
+200 steps a block; `--train-steps` runs the same blocks longer), testing on
+its first test seed: the 40 configurations run for 1,000 steps, started
+from the state each block starts from; the truth is the simulator (pymunk),
+step for step. Development used training seeds `TRAIN_SEEDS` (0, 1, 2) with
+test seeds 201, 202 and 100 (`--dev` runs those).
 
 Models, each rolled forward from the block's first state with nothing but
 its own predictions:
@@ -46,16 +47,20 @@ import numpy as np
 
 from modal import Dynamics
 from spatial import PREDICATES, block_facts
-from spatial.physics import CONSTANTS, TRAIN_SEEDS, generate
+from spatial.physics import CONSTANTS, HELDOUT, TRAIN_SEEDS, fingerprint, generate
 
-DYNAMICS: dict = {"model_params": {"lda_fp_rate": 0.001, "decision": "midpoint"}}
-"""`Dynamics` hyper-parameters used here, chosen on the development seeds 201 and 202
-(mean position error at 1,000 steps, mm, and blocks exact: defaults 0.144 / 30 and
-0.350 / 32; lda_fp_rate 0.001 0.232 / 29 and 0.243 / 29; with the LDAs' midpoint
-decision as well 0.110 / 30 and 0.097 / 31, taken). The clauses' LDAs then test the
-approach speed, e.g. `on_top(A,B) and lda[-vy]`."""
-DEVELOPMENT_SEEDS = (201, 202)
-HELD_OUT_SEEDS = (301, 302, 303)
+DYNAMICS: dict = {"model_params": {"lda_fp_rate": 0.001, "decision": "sparse"}}
+"""`Dynamics` hyper-parameters used here, chosen on the development seeds (train 0-2; test
+201, 202, 100: mean position error at 1,000 steps in mm and blocks exact): the defaults
+0.229 / 30, 0.459 / 32, 0.222 / 30; lda_fp_rate 0.001 with the LDAs' midpoint decision
+(the previous setting) 0.117 / 32, 0.122 / 33, 0.131 / 32; with the sparse decision
+instead 0.002 / 39, 0.000 / 40, 0.000 / 40, taken. The misses of the midpoint setting
+were the LDA of a wall (or box side) contact: slow approaches (|vx| 0.011-0.02, slower
+than any training bounce) fell on the wrong side of a threshold at the midpoint of the
+projected means, and the direction took in vy (`lda[vx - 0.3*vy > 0.0179]`), which
+called a fast fall while moving away a bounce. `decision="sparse"` keeps vx alone there
+(`modal.lda`) and puts the threshold in the gap between approach and departure."""
+DEVELOPMENT = ((TRAIN_SEEDS, 201), (TRAIN_SEEDS, 202), (TRAIN_SEEDS, 100))
 STEPS = 1000
 EXACT = 1e-6
 TARGETS = {"error_mm": 0.5, "factor": 10.0, "exact": 35, "speed": 20000}
@@ -165,44 +170,53 @@ def main() -> None:
 
 def run() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--test-seeds", default=",".join(map(str, HELD_OUT_SEEDS)),
-                        help="comma-separated seeds of the test sets (default: the held-out "
-                        "301,302,303)")
+    parser.add_argument("--sets", default=",".join(HELDOUT),
+                        help="held-out seed sets to run (default: all, A,B,C)")
+    parser.add_argument("--dev", action="store_true",
+                        help="the development seeds instead (train 0-2; test 201, 202, 100)")
     parser.add_argument("--train-steps", type=int, default=200,
                         help="steps of each training block (200, the protocol's)")
     parser.add_argument("--quick", action="store_true",
-                        help="a smoke run: 8 configurations, 200 steps, one test seed")
+                        help="a smoke run: 8 configurations, 200 steps, one set")
     parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "rollout.md"))
     args = parser.parse_args()
-    seeds = [int(s) for s in args.test_seeds.split(",")]
+    if args.dev:
+        runs = [(f"development (test seed {test})", train, test) for train, test in DEVELOPMENT]
+    else:
+        runs = [(f"held-out {HELDOUT[n].name}", HELDOUT[n].train, HELDOUT[n].test[0])
+                for n in args.sets.split(",")]
     configs = None if not args.quick else ["box-left/*-bounce-*", "box-right/wall-left"]
+    if args.quick:
+        runs = runs[:1]
     command = "python -m bench.rollout " + " ".join(sys.argv[1:])
     lines = [f"# bench.rollout — modal.Dynamics rolled {STEPS:,} steps against the simulator",
              "", f"Command: `{command.strip()}` (written by the script).", ""]
-    held = sorted(set(seeds) & set(DEVELOPMENT_SEEDS))
     lines += [
         f"Run {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC on {platform.node()}, "
         f"Python {platform.python_version()}, numpy {np.__version__}; CPU seconds "
-        "(time.process_time), the machine shared with other work.", "",
-        f"Training: seeds {list(TRAIN_SEEDS)} x {'all 40' if configs is None else 'some'} "
-        f"configurations, {args.train_steps} steps a block. Test seeds: {seeds} "
-        + ("(development seeds: tuned on, not held out)" if held else
-           f"(held out; development used {list(DEVELOPMENT_SEEDS)})")
-        + f", {STEPS:,} steps a block. Dynamics settings: `{DYNAMICS}`.", "",
+        "(time.process_time), the machine shared with other work. Protocol fingerprint "
+        f"`{fingerprint()[:16]}`.", "",
+        f"{'All 40' if configs is None else 'Some'} configurations, {args.train_steps} "
+        f"training steps a block, {STEPS:,} test steps a block. "
+        + ("Development seeds: tuned on, not held out. " if args.dev else
+           "Held-out sets: training on the set's training seeds, testing on its first "
+           "test seed. ")
+        + f"Dynamics settings: `{DYNAMICS}`.", "",
     ]
     steps = STEPS if not args.quick else 200
-    train = generate(list(TRAIN_SEEDS), configs=configs, steps=args.train_steps)
-    fit_dyn, dynamics = cpu(lambda: Dynamics(**DYNAMICS).fit(train))
-    fit_hgb, boosted = cpu(lambda: BoostedVelocities(train.layout).fit(train))
-    lines += [f"Fit CPU seconds: Dynamics {fit_dyn:.1f}, HistGradientBoosting {fit_hgb:.1f}.",
-              ""]
-    models = {"modal.Dynamics": dynamics, "no change": NoChange(),
-              "HistGradientBoosting on raw + facts": boosted}
-    table = ["| test seed | model | mean position error at 100 / 1,000 steps (mm) "
+    table = ["| seeds | model | mean position error at 100 / 1,000 steps (mm) "
              "| blocks exact (< 1 µm) at 1,000 | exact all the way | rollout steps/s CPU "
              "(40 side by side / 1 alone) |", "|---|---|---|---|---|---|"]
-    summary: dict[str, list[dict]] = {name: [] for name in models}
-    for seed in seeds:
+    summary: dict[str, list[dict]] = {}
+    fits = []
+    for label, train_seeds, seed in runs:
+        train = generate(list(train_seeds), configs=configs, steps=args.train_steps)
+        fit_dyn, dynamics = cpu(lambda train=train: Dynamics(**DYNAMICS).fit(train))
+        fit_hgb, boosted = cpu(lambda train=train: BoostedVelocities(train.layout).fit(train))
+        fits.append(f"{label} (train {list(train_seeds)}, test {seed}): Dynamics "
+                    f"{fit_dyn:.1f}, HistGradientBoosting {fit_hgb:.1f}")
+        models = {"modal.Dynamics": dynamics, "no change": NoChange(),
+                  "HistGradientBoosting on raw + facts": boosted}
         test = generate([seed], configs=configs, steps=steps)
         starts, truth = truth_paths(test)
         for name, model in models.items():
@@ -215,18 +229,20 @@ def run() -> None:
                 s["single"] = 200 / single
                 one = f" / {s['single']:,.0f}"
             s["speed"] = rate
-            summary[name].append(s)
-            table.append(f"| {seed} | {name} | {s['at100']:.4g} / {s['at1000']:.4g} | "
+            summary.setdefault(name, []).append(s)
+            table.append(f"| {label}: {seed} | {name} | {s['at100']:.4g} / {s['at1000']:.4g} | "
                          f"{s['exact']} of {len(starts)} | {s['exact_all']} | "
                          f"{rate:,.0f}{one} |")
-        print(f"seed {seed} done", file=sys.stderr)
+        print(f"{label} done", file=sys.stderr)
+    lines += ["Fit CPU seconds: " + "; ".join(fits) + ".", ""]
     lines += table + [""]
     lines += verdict(summary, len(starts))
     off = summary["modal.Dynamics"]
     lines += ["", "First step off by 1 µm or more, per block (-1: never), modal.Dynamics:", ""]
-    for seed, s in zip(seeds, off, strict=True):
-        lines.append(f"- seed {seed}: {s['first_off']}")
-    lines += ["", "The learned dynamics:", "", "```", str(dynamics), "```", ""]
+    for (label, _, seed), s in zip(runs, off, strict=True):
+        lines.append(f"- {label}, seed {seed}: {s['first_off']}")
+    lines += ["", f"The learned dynamics ({runs[-1][0]}):", "", "```", str(dynamics), "```",
+              ""]
     Path(args.out).write_text("\n".join(lines))
     print(f"wrote {args.out}", file=sys.stderr)
 
@@ -254,7 +270,7 @@ def verdict(summary: dict[str, list[dict]], blocks: int) -> list[str]:
         return "met" if ok else "NOT met"
 
     return [
-        "Targets (medians over the test sets; the worst set in brackets):", "",
+        "Targets (medians over the seed sets; the worst set in brackets):", "",
         f"- mean position error at 1,000 steps <= {TARGETS['error_mm']} mm: "
         f"{med['at1000']:.4g} mm ({worst['at1000']:.4g}) — "
         f"{met(med['at1000'] <= TARGETS['error_mm'])}",

@@ -25,7 +25,7 @@ import numpy as np
 from modal.baselines import as_state_matrix
 from modal.errors import ModalError, NotFittedError
 
-DECISIONS = ("nearest", "midpoint", "best")
+DECISIONS = ("nearest", "midpoint", "best", "sparse")
 
 
 def _as_labels(y: object, n: int) -> np.ndarray:
@@ -55,6 +55,14 @@ class FisherLDA:
         halfway between two adjacent projected training points; among equally
         good thresholds, the one nearest to the midpoint of the projected means
         (then the higher).
+        ``"sparse"``: the ``"best"`` threshold on Fisher's direction over the
+        fewest columns that separate the training rows as well as all of them
+        do (columns added one at a time, each the one that errs least). A
+        column the classes merely differ in on average (the ball's vy where a
+        wall contact is decided by vx) then stays out of the test, and a
+        separable pair gets its threshold in the middle of the gap between
+        the classes rather than at the midpoint of the means, which lies
+        inside one class when the other spreads less.
     ridge:
         Added as ``ridge * I`` to the within-class scatter matrix (1e-10 in the
         original); with 0, a singular scatter gets the ridge -> 0 limit of the
@@ -104,6 +112,8 @@ class FisherLDA:
         self.columns_ = np.flatnonzero(np.ptp(X, axis=0) > 0)
         coef = np.zeros(X.shape[1])
         if self.columns_.size:
+            if self.decision == "sparse":
+                self.columns_ = self._fewest_columns(X, y)
             coef[self.columns_] = self._direction(X[:, self.columns_], y)
         self.coef_ = coef
         proj = X @ coef
@@ -117,6 +127,27 @@ class FisherLDA:
         else:
             self.threshold_ = self._best_threshold(proj, y)
         return self
+
+    def _errors(self, X: np.ndarray, y: np.ndarray, columns: np.ndarray) -> int:
+        """Training errors of the best threshold on the direction over `columns`."""
+        proj = X[:, columns] @ self._direction(X[:, columns], y)
+        self.means_ = np.array([proj[~y].mean(), proj[y].mean()])
+        threshold = self._best_threshold(proj, y)
+        return int(((proj > threshold) != y).sum())
+
+    def _fewest_columns(self, X: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Forward selection over `columns_`: the first set that errs no more than all."""
+        every = self.columns_
+        target = self._errors(X, y, every)
+        chosen: list[int] = []
+        while len(chosen) < len(every):
+            trials = [(self._errors(X, y, np.array(sorted([*chosen, c]))), k, c)
+                      for k, c in enumerate(every.tolist()) if c not in chosen]
+            errors, _, best = min(trials)
+            chosen.append(best)
+            if errors <= target:
+                break
+        return np.array(sorted(chosen), dtype=np.int64)
 
     def _direction(self, Xk: np.ndarray, y: np.ndarray) -> np.ndarray:
         m_true = Xk[y].mean(axis=0)

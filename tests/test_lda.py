@@ -179,3 +179,42 @@ def test_not_fitted():
         FisherLDA().predict([[0.0]])
     with pytest.raises(NotFittedError):
         FisherLDA().to_dict()
+
+
+def wall_contacts(rng, n=60):
+    """A contact decided by the approach speed vx alone: departures (False) have vx < 0,
+    approaches (True) vx > 0; vy differs between the classes only on average."""
+    away = np.column_stack([rng.uniform(-0.18, -0.022, n), rng.normal(0.1, 0.08, n)])
+    towards = np.column_stack([rng.uniform(0.027, 0.3, n), rng.normal(-0.1, 0.08, n)])
+    return np.vstack([away, towards]), np.repeat([False, True], n)
+
+
+def test_sparse_keeps_the_one_column_that_separates():
+    X, y = wall_contacts(np.random.default_rng(3))
+    sparse = FisherLDA("sparse").fit(X, y)
+    assert sparse.columns_.tolist() == [0] and sparse.coef_[1] == 0
+    assert np.array_equal(sparse.predict(X), y)
+    # The threshold sits in the middle of the gap between the classes' nearest rows.
+    gap = (X[~y, 0].max() + X[y, 0].min()) / 2
+    assert sparse.threshold_ == pytest.approx(gap * sparse.coef_[0])
+    # A slower approach than any seen, while falling or rising fast: still an approach.
+    slow = np.array([[0.012, -0.3], [0.012, 0.3], [-0.012, -0.3], [-0.012, 0.3]])
+    assert sparse.predict(slow).tolist() == [True, True, False, False]
+    for decision in ("midpoint", "best", "nearest"):
+        other = FisherLDA(decision).fit(X, y)
+        assert other.coef_[1] != 0
+        assert other.predict(slow).tolist() != [True, True, False, False], decision
+
+
+def test_sparse_keeps_every_column_a_boundary_needs():
+    rng = np.random.default_rng(4)
+    X = rng.uniform(-1, 1, size=(200, 2))
+    y = X[:, 0] + X[:, 1] > 0.1
+    sparse = FisherLDA("sparse").fit(X, y)
+    assert sparse.columns_.tolist() == [0, 1]
+    best = FisherLDA("best").fit(X, y)
+    assert np.array_equal(sparse.coef_, best.coef_)
+    assert sparse.threshold_ == best.threshold_
+    # Constant columns stay out, as for every rule.
+    Xc = np.column_stack([X[:, 0], np.ones(200), X[:, 1]])
+    assert FisherLDA("sparse").fit(Xc, y).columns_.tolist() == [0, 2]

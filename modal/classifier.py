@@ -255,7 +255,11 @@ class ModeClassifier:
             neg=[(int(e), self.focus_) for e in np.flatnonzero(~is_pos)],
             interpretations=True,
         )
-        options = {"negatives": "given", "max_body": max_body or self.max_body,
+        # No recursion: `mode(B)` would ask for the mode of another object, which no
+        # example defines (a literal FOIL took on the vx pair of the bounces, 0.376
+        # error ratio on the test's hard steps where the rule without it has 6e-15).
+        options = {"negatives": "given", "recursion": False,
+                   "max_body": max_body or self.max_body,
                    "prune_split": self.prune_split, "max_fp_rate": self.max_fp_rate,
                    "min_accuracy": self.min_accuracy, "mdl": self.mdl, "seed": self.seed,
                    **(self.foil or {})}

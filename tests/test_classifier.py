@@ -189,3 +189,24 @@ def test_damaged_saved_classifier_is_a_modal_error():
     del data["pairs"][0]["ldas"]
     with pytest.raises(ModalError, match="ldas"):
         ModeClassifier.from_dict(data)
+
+
+def test_the_pair_clauses_never_call_the_mode_of_another_object(monkeypatch):
+    """FOIL learns each pair without recursion: `mode(B)` would ask for the mode of an
+    object no example gives one (a literal it once took on the room's bounces)."""
+    import foilkit
+
+    seen = []
+    real = foilkit.FOIL
+
+    def recording(**options):
+        seen.append(options)
+        return real(**options)
+
+    monkeypatch.setattr(foilkit, "FOIL", recording)
+    X, facts, modes = world()
+    ModeClassifier().fit(X, facts, modes, focus="b")
+    assert seen and all(o["recursion"] is False for o in seen)
+    seen.clear()
+    ModeClassifier(foil={"recursion": True}).fit(X, facts, modes, focus="b")
+    assert seen and all(o["recursion"] is True for o in seen)

@@ -265,10 +265,24 @@ def constant_docs(module_name: str) -> dict[str, str]:
     return found
 
 
+_PACKAGES = ("foilkit", "spatial", "modal")
+
+
+def _own_and_inherited(cls: type) -> dict[str, object]:
+    """The class's attributes, then those it inherits from the packages' own bases
+    (foilkit.estimator.Estimator's get_params, ...), not from Python or other libraries."""
+    found: dict[str, object] = {}
+    for klass in cls.__mro__:
+        if klass.__module__.split(".")[0] in _PACKAGES:
+            for name, value in vars(klass).items():
+                found.setdefault(name, value)
+    return found
+
+
 def members(cls: type) -> list[str]:
-    """Lines for the public methods and properties a class defines itself."""
+    """Lines for the public methods and properties of a class, its own first."""
     lines = []
-    for name, value in vars(cls).items():
+    for name, value in _own_and_inherited(cls).items():
         if name.startswith("_"):
             continue
         if isinstance(value, property):

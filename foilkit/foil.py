@@ -31,6 +31,7 @@ from . import mdl
 from .bindings import Lit, Store, body_covers, covered_examples
 from .candidates import without_literal
 from .errors import FoilkitError, TaskError
+from .estimator import Estimator
 from .grow import Clause, Grower
 from .problem import Problem, build_problem
 from .pruning import prune_theory
@@ -48,7 +49,7 @@ _BEAM_DEPTH = 6
 _UNIVERSE_LIMIT = 200_000
 
 
-class FOIL:
+class FOIL(Estimator):
     """Quinlan's FOIL as refined in FOIL 6, on vectorised binding tables.
 
     Hyper-parameters (None takes the task's bias, then the default):
@@ -85,8 +86,13 @@ class FOIL:
     numeric, while new data keep the order its pairs formed;
     `foilkit.recursion`).
 
-    Learned: `theory_`, `n_examples_`, `seconds_`, `timed_out_`.
+    Learned: `theory_`, `n_examples_`, `seconds_`, `timed_out_`. The search
+    state of a fit (its problem, trace, deadline, partial definition) lives in
+    a `Covering` that `fit` drops, so a fitted FOIL holds its theory only.
+    `predict` and `score` apply `theory_` (`Theory.covers`, `Theory.score`).
     """
+
+    param_error = TaskError
 
     def __init__(
         self,
@@ -155,7 +161,7 @@ class FOIL:
                         max_depth=4, max_weak=3, backups=20, max_vars=52, max_body=None)
         return cls(**{**defaults, **params})
 
-    # -- the covering loop ----------------------------------------------------
+    # -- the estimator ---------------------------------------------------------
 
     def fit(self, task) -> FOIL:
         """Learn a theory of `task.target` from its examples; returns self."""
@@ -166,6 +172,90 @@ class FOIL:
                 task, str | os.PathLike) else ""
             raise TypeError(f"FOIL.fit: task must be a foilkit Task{hint}, not "
                             f"{type(task).__name__}")
+        covering = Covering(self, task, start)
+        self.theory_ = covering.run()
+        self.n_examples_ = len(covering.problem.examples)
+        self.timed_out_ = covering.timed_out_
+        self.seconds_ = time.perf_counter() - start
+        return self
+
+    def predict(self, X, background=None) -> np.ndarray:
+        """Which examples `theory_` proves, as a boolean array: a Task's (its positives,
+        then its negatives, as `Theory.covers_task`), or tuples over `background`
+        (`Theory.covers`)."""
+        theory = self._fitted("predict")
+        if isinstance(X, Task):
+            if background is not None:
+                raise TypeError("FOIL.predict: a Task brings its own background; "
+                                "give background only with tuples")
+            return theory.covers_task(X)[0]
+        return theory.covers(X, background)
+
+    def score(self, task) -> float:
+        """The accuracy of `theory_` on `task`'s examples (`Theory.score` gives
+        precision, recall and the counts as well)."""
+        return self._fitted("score").score(task)["accuracy"]
+
+    def _fitted(self, method: str) -> Theory:
+        theory = self.__dict__.get("theory_")
+        if theory is None:
+            raise FoilkitError(f"FOIL.{method}: this FOIL is not fitted yet; call fit(task) first")
+        return theory
+
+    def _check_params(self) -> None:
+        for name in ("max_body", "max_vars", "max_clauses"):
+            value = getattr(self, name)
+            if value is not None and (not isinstance(value, int) or value < 1):
+                raise TaskError(f"FOIL: {name} must be a positive int or None, not {value!r}")
+        if self.search not in ("greedy", "beam", "auto"):
+            raise TaskError(f"FOIL: search must be 'greedy', 'beam' or 'auto', not "
+                            f"{self.search!r}")
+        if isinstance(self.beam_width, bool) or not isinstance(self.beam_width, int) \
+                or self.beam_width < 1:
+            raise TaskError(f"FOIL: beam_width must be a positive int, not {self.beam_width!r}")
+        if self.negation not in (True, False, "bound", "auto"):
+            raise TaskError(f"FOIL: negation must be True, False, 'bound' or 'auto', not "
+                            f"{self.negation!r}")
+        if not 0 <= self.min_accuracy <= 1:
+            raise TaskError(f"FOIL: min_accuracy must be in [0, 1], not {self.min_accuracy!r}")
+        if not 0 <= self.prune_split < 1:
+            raise TaskError(f"FOIL: prune_split must be in [0, 1), not {self.prune_split!r}")
+        for name in ("max_depth",):
+            value = getattr(self, name)
+            if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                                      or value < 1):
+                raise TaskError(f"FOIL: {name} must be a positive int or None, not {value!r}")
+        for name in ("backups", "max_weak"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise TaskError(f"FOIL: {name} must be an int >= 0, not {value!r}")
+        for name in ("max_negatives", "max_tuples"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise TaskError(f"FOIL: {name} must be a positive int, not {value!r}")
+        for name in ("determinate_ratio", "max_fp_rate", "min_alt_frac"):
+            value = getattr(self, name)
+            if value is not None and not 0 <= value <= 1:
+                raise TaskError(f"FOIL: {name} must be in [0, 1], not {value!r}")
+        if self.time_limit is not None and not self.time_limit >= 0:
+            raise TaskError(f"FOIL: time_limit must be >= 0 seconds or None, not "
+                            f"{self.time_limit!r}")
+        if isinstance(self.verbose, bool) or not isinstance(self.verbose, int) or self.verbose < 0:
+            raise TaskError(f"FOIL: verbose must be 0, 1 or 2, not {self.verbose!r}")
+
+
+class Covering:
+    """One fit of FOIL: the task as a Problem, the trace, the deadline, the partial
+    definition recursive literals look up, and the covering loop over them.
+
+    It holds the estimator's hyper-parameters as attributes of its own (the
+    growers and the beam read them there) and the values they resolve to for
+    this task: `_max_body`, `_max_vars` (hidden argument included) and
+    `_negation`. `run` returns the learned Theory.
+    """
+
+    def __init__(self, params: FOIL, task: Task, start: float) -> None:
+        self.__dict__.update(params.get_params(deep=False))
         problem = build_problem(
             task,
             negatives=self.negatives,
@@ -173,9 +263,9 @@ class FOIL:
             recursion=self.recursion,
             seed=self.seed,
         )
-        self._problem = problem
+        self.task = task
+        self.problem = problem
         self._trace = Trace(self.verbose, problem)
-        self._trace.start(task, int(problem.is_pos.sum()), int((~problem.is_pos).sum()))
         self._deadline = None if self.time_limit is None else start + self.time_limit
         self.timed_out_ = False
         hidden = 1 if problem.hidden else 0
@@ -184,20 +274,24 @@ class FOIL:
         self._max_body = self.max_body or task.max_body
         visible_vars = self.max_vars or task.max_vars or (task.arity + 12)
         self._max_vars = max(visible_vars, task.arity) + hidden
+
+    # -- the covering loop ----------------------------------------------------
+
+    def run(self) -> Theory:
+        """Cover, prune and choose among the passes; the theory as a program."""
+        task, problem = self.task, self.problem
+        self._trace.start(task, int(problem.is_pos.sum()), int((~problem.is_pos).sum()))
         max_clauses = self.max_clauses or task.max_clauses or len(problem.examples)
         grow, test = self._split(problem)
         clauses = self._learn(problem, grow, test, max_clauses)
         # Every head variable bound by a positive literal: the theory runs as a program.
         bodies = [bind_head_variables(problem, c.body, problem.examples[grow]) for c in clauses]
-        self.theory_ = Theory(
+        return Theory(
             [clause_from_lits(task.target, task.arity, problem.hidden, b) for b in bodies],
             target=task.target,
             arity=task.arity,
             interpretations=problem.hidden,
         )
-        self.n_examples_ = len(problem.examples)
-        self.seconds_ = time.perf_counter() - start
-        return self
 
     def _learn(self, problem: Problem, grow, test, max_clauses: int) -> list[Clause]:
         """Cover and prune; for a recursive target, in up to three passes.
@@ -284,7 +378,7 @@ class FOIL:
             problem.hidden,
         )
         try:
-            covered = theory._covers_ids(Store(problem.store.facts), problem.examples[grow])
+            covered = theory.covers_ids(Store(problem.store.facts), problem.examples[grow])
         except FoilkitError:
             return (math.inf, math.inf, math.inf)  # a theory we cannot evaluate loses
         is_pos = problem.is_pos[grow]
@@ -440,47 +534,6 @@ class FOIL:
         if self._deadline is not None and time.perf_counter() > self._deadline:
             self.timed_out_ = True
         return self.timed_out_
-
-    def _check_params(self) -> None:
-        for name in ("max_body", "max_vars", "max_clauses"):
-            value = getattr(self, name)
-            if value is not None and (not isinstance(value, int) or value < 1):
-                raise TaskError(f"FOIL: {name} must be a positive int or None, not {value!r}")
-        if self.search not in ("greedy", "beam", "auto"):
-            raise TaskError(f"FOIL: search must be 'greedy', 'beam' or 'auto', not "
-                            f"{self.search!r}")
-        if isinstance(self.beam_width, bool) or not isinstance(self.beam_width, int) \
-                or self.beam_width < 1:
-            raise TaskError(f"FOIL: beam_width must be a positive int, not {self.beam_width!r}")
-        if self.negation not in (True, False, "bound", "auto"):
-            raise TaskError(f"FOIL: negation must be True, False, 'bound' or 'auto', not "
-                            f"{self.negation!r}")
-        if not 0 <= self.min_accuracy <= 1:
-            raise TaskError(f"FOIL: min_accuracy must be in [0, 1], not {self.min_accuracy!r}")
-        if not 0 <= self.prune_split < 1:
-            raise TaskError(f"FOIL: prune_split must be in [0, 1), not {self.prune_split!r}")
-        for name in ("max_depth",):
-            value = getattr(self, name)
-            if value is not None and (isinstance(value, bool) or not isinstance(value, int)
-                                      or value < 1):
-                raise TaskError(f"FOIL: {name} must be a positive int or None, not {value!r}")
-        for name in ("backups", "max_weak"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise TaskError(f"FOIL: {name} must be an int >= 0, not {value!r}")
-        for name in ("max_negatives", "max_tuples"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise TaskError(f"FOIL: {name} must be a positive int, not {value!r}")
-        for name in ("determinate_ratio", "max_fp_rate", "min_alt_frac"):
-            value = getattr(self, name)
-            if value is not None and not 0 <= value <= 1:
-                raise TaskError(f"FOIL: {name} must be in [0, 1], not {value!r}")
-        if self.time_limit is not None and not self.time_limit >= 0:
-            raise TaskError(f"FOIL: time_limit must be >= 0 seconds or None, not "
-                            f"{self.time_limit!r}")
-        if isinstance(self.verbose, bool) or not isinstance(self.verbose, int) or self.verbose < 0:
-            raise TaskError(f"FOIL: verbose must be 0, 1 or 2, not {self.verbose!r}")
 
 
 def _exact_first(cost: tuple) -> tuple:

@@ -277,13 +277,15 @@ class Theory:
                 raise FoilkitError("covers() needs the background facts the examples refer to")
             tuples = examples
         store = Store(background)
-        return self._covers_ids(store, store.intern(tuples, self._stored_arity))
+        return self.covers_ids(store, store.intern(tuples, self._stored_arity))
 
     @property
     def _stored_arity(self) -> int:
         return self.arity + (1 if self.interpretations else 0)
 
-    def _covers_ids(self, store: Store, tuples: np.ndarray) -> np.ndarray:
+    def covers_ids(self, store: Store, tuples: np.ndarray) -> np.ndarray:
+        """`covers` for example tuples already interned in `store`'s symbols (rows of
+        ids, the hidden example id first for interpretations)."""
         if not self.recursive:
             out = np.zeros(len(tuples), dtype=bool)
             for plan in self._plans:
@@ -311,7 +313,7 @@ class Theory:
             raise FoilkitError("predict() takes tuples over one background, not interpretations")
         ids = intern_frame(background.symbols, frame, self.arity, f"examples of {self.target}")
         store = Store(background)
-        return like(frame, self._covers_ids(store, ids), self.target)
+        return like(frame, self.covers_ids(store, ids), self.target)
 
     def to_sql(
         self,
@@ -337,19 +339,29 @@ class Theory:
 
         Negatives are the task's own, or closed-world ones when it has none.
         """
-        from .problem import build_problem
         from .task import Task
 
         if not isinstance(task, Task):
             raise TypeError(f"Theory.score: task must be a foilkit Task, not {type(task).__name__}")
+        return confusion(*self.covers_task(task))
+
+    def covers_task(self, task) -> tuple[np.ndarray, np.ndarray]:
+        """Which of `task`'s examples the theory proves, and which are positive: two
+        boolean arrays over its positives, then its negatives (closed-world ones when
+        it has none), one entry per distinct example."""
+        from .problem import build_problem
+        from .task import Task
+
+        if not isinstance(task, Task):
+            raise TypeError(f"Theory.covers_task: task must be a foilkit Task, not "
+                            f"{type(task).__name__}")
         if (task.target, task.arity) != (self.target, self.arity):
             raise TaskError(
                 f"theory of {self.target}/{self.arity} cannot score task of "
                 f"{task.target}/{task.arity}"
             )
         problem = build_problem(task, recursion=False)
-        covered = self._covers_ids(Store(task.background), problem.examples)
-        return confusion(covered, problem.is_pos)
+        return self.covers_ids(Store(task.background), problem.examples), problem.is_pos
 
     def to_text(self) -> str:
         """The theory as a loadable file: a comment header, then one clause per line."""

@@ -3,7 +3,7 @@
     >>> import modal
     >>> model = modal.ModalModel("ball.vy")
     >>> model
-    ModalModel('ball.vy')
+    ModalModel(target='ball.vy')
 
 `ModalModel` is what users hold (fit on a `spatial.physics.Dataset`,
 predict, print, explain, save, load); its parts are public too: the

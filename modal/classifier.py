@@ -39,6 +39,7 @@ import numpy as np
 
 from foilkit import Clause
 from foilkit.errors import FoilkitError
+from foilkit.estimator import Estimator
 from modal.baselines import as_state_matrix
 from modal.equations import format_number
 from modal.errors import ModalError, NotFittedError
@@ -123,7 +124,7 @@ def lda_test(lda: FisherLDA, names: Sequence[str] | None = None, terms: int = 3)
 # -- the classifier ----------------------------------------------------------------
 
 
-class ModeClassifier:
+class ModeClassifier(Estimator):
     """One-against-one mode classifier of FOIL clauses and Fisher LDAs (Figure 4).
 
     Hyper-parameters: `max_body` literals per clause (5, the original's),
@@ -149,6 +150,8 @@ class ModeClassifier:
     Learned: `classes_` (the modes, sorted), `pairs_` (one `PairRule` per
     pair), `focus_`, `n_features_in_`, `feature_names_`.
     """
+
+    param_error = ModalError
 
     def __init__(
         self,
@@ -184,9 +187,6 @@ class ModeClassifier:
         self.foil = foil
         self.seed = seed
         self.progress = progress
-
-    def get_params(self) -> dict:
-        return {k: getattr(self, k) for k in _PARAMS}
 
     # -- learning ------------------------------------------------------------------
 
@@ -499,13 +499,6 @@ class ModeClassifier:
         except (KeyError, TypeError, ValueError, AttributeError, FoilkitError) as err:
             raise ModalError(f"not a saved mode classifier: {type(err).__name__}: {err}") from None
         return clf
-
-
-_PARAMS = (
-    "max_body", "prune_split", "max_fp_rate", "min_accuracy", "mdl", "lda_fp_rate",
-    "lda_fn_rate", "decision",
-    "ridge", "min_per_class", "cascade", "split", "foil", "seed", "progress",
-)  # fmt: skip
 
 
 def _waterfall(rule: PairRule, covered: np.ndarray, X: np.ndarray, cascade: str,

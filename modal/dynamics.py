@@ -29,6 +29,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from foilkit.estimator import Estimator
 from modal.errors import ModalError, NotFittedError
 
 FORMAT = "modal.Dynamics/1"
@@ -40,7 +41,7 @@ under the original's 1e-4 threshold, so with it any function near `x' = x` fits
 every step and is never refitted; positions integrate exactly, to rounding."""
 
 
-class Dynamics:
+class Dynamics(Estimator):
     """The next state of a scene from the `ModalModel`s of several targets.
 
     Hyper-parameters:
@@ -62,6 +63,8 @@ class Dynamics:
     target), `n_features_in_`.
     """
 
+    param_error = ModalError
+
     def __init__(
         self,
         targets: Sequence[str] = DEFAULT_TARGETS,
@@ -78,13 +81,6 @@ class Dynamics:
         self.k = k
         self.seed = seed
         self.progress = progress
-
-    def get_params(self) -> dict:
-        """The hyper-parameters, as given to `__init__`."""
-        return {name: getattr(self, name) for name in _PARAMS}
-
-    def __repr__(self) -> str:
-        return f"Dynamics({list(self.targets)!r})"
 
     # -- learning ------------------------------------------------------------------
 
@@ -361,7 +357,6 @@ class Dynamics:
         return cls.from_dict(doc, source)
 
 
-_PARAMS = ("targets", "model_params", "target_params", "k", "seed", "progress")
 
 
 class _Stepper:

@@ -27,6 +27,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from foilkit.estimator import Estimator
 from modal.baselines import as_state_matrix
 from modal.classifier import FactPatterns, ModeClassifier, clause_body, clause_coverage, lda_test
 from modal.equations import format_equation, format_number
@@ -41,7 +42,7 @@ _CLASSIFIER = ("max_body", "prune_split", "max_fp_rate", "min_accuracy", "mdl", 
                "lda_fn_rate", "decision", "ridge", "cascade")
 
 
-class ModalModel:
+class ModalModel(Estimator):
     """A piecewise-linear model of `target` ("object.property") at the next step.
 
     Hyper-parameters:
@@ -90,6 +91,8 @@ class ModalModel:
     After each prediction `last_fallback_` marks the rows where no mode
     applied and the prediction is the no-change value.
     """
+
+    param_error = ModalError
 
     def __init__(
         self,
@@ -143,13 +146,6 @@ class ModalModel:
         self.retrain_fraction = retrain_fraction
         self.seed = seed
         self.progress = progress
-
-    def get_params(self) -> dict:
-        """The hyper-parameters, as given to `__init__`."""
-        return {name: getattr(self, name) for name in PARAMS}
-
-    def __repr__(self) -> str:
-        return f"ModalModel({self.target!r})"
 
     @property
     def focus(self) -> str:
@@ -595,14 +591,6 @@ class ModalModel:
         if facts is None:
             facts = [scene_facts(s, obj, self.k) for s in scenes]
         return X, target, list(facts), lay
-
-
-PARAMS = (
-    "target", "features", "lda_features", "k", "min_mode_size", "fit_threshold", "sigma2",
-    "noise_probability", "search", "max_body", "prune_split", "max_fp_rate", "min_accuracy",
-    "mdl", "lda_fp_rate", "lda_fn_rate", "decision", "ridge", "cascade", "classify_noise",
-    "update", "retrain_fraction", "seed", "progress",
-)  # fmt: skip
 
 
 def _check_length(row_facts: list, X: np.ndarray) -> None:

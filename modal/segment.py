@@ -18,12 +18,12 @@ offered as a merge to every existing mode.
 
 from __future__ import annotations
 
-import inspect
 import math
 from collections.abc import Sequence
 
 import numpy as np
 
+from foilkit.estimator import Estimator
 from modal.equations import Mode
 from modal.errors import ModalError, NotFittedError
 from modal.modesearch import SearchSettings, merge_target, search_new_mode
@@ -33,7 +33,7 @@ NOISE = -1
 _METHODS = ("subset", "ransac")
 
 
-class Segmenter:
+class Segmenter(Estimator):
     """Online EM segmentation into linear modes (Xu & Laird's learner).
 
     Hyper-parameters (numeric defaults are the original system's; the search
@@ -84,6 +84,8 @@ class Segmenter:
     moment.
     """
 
+    param_error = ModalError
+
     def __init__(
         self,
         *,
@@ -128,18 +130,6 @@ class Segmenter:
         self.progress = progress
 
     # ----------------------------------------------------------------- API
-
-    def get_params(self, deep: bool = True) -> dict[str, object]:
-        """The hyper-parameters, as scikit-learn's `clone` and grid search expect."""
-        return {name: getattr(self, name) for name in _PARAMS}
-
-    def set_params(self, **params: object) -> Segmenter:
-        """Change hyper-parameters; they take effect at the next `fit`."""
-        for name, value in params.items():
-            if name not in _PARAMS:
-                raise ModalError(f"Segmenter has no parameter {name!r}")
-            setattr(self, name, value)
-        return self
 
     def fit(self, X: object, y: object) -> Segmenter:
         """Learn from scratch by feeding the rows of (X, y) one at a time, in order.
@@ -553,7 +543,6 @@ class Segmenter:
         self._set_function(m, fit)
 
 
-_PARAMS = tuple(inspect.signature(Segmenter.__init__).parameters)[1:]
 
 
 def _grow(a: np.ndarray, cap: int, axis: int = 0) -> np.ndarray:

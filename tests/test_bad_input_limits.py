@@ -59,7 +59,7 @@ def test_the_deadline_stops_pruning_and_the_later_passes(monkeypatch):
     task = dag_task(40, 0.1)
     full = FOIL().fit(task)
     assert not full.timed_out_ and len(full.theory_)
-    covers, original = [], FOIL._cover
+    covers, original = [], foil_module.Covering._cover
 
     def cover_then_expire(self, *args):
         clauses = original(self, *args)
@@ -67,7 +67,7 @@ def test_the_deadline_stops_pruning_and_the_later_passes(monkeypatch):
         self._deadline = time.perf_counter() - 1
         return clauses
 
-    monkeypatch.setattr(FOIL, "_cover", cover_then_expire)
+    monkeypatch.setattr(foil_module.Covering, "_cover", cover_then_expire)
     pruned = []
     real_prune = foil_module.prune_theory
 

@@ -74,7 +74,7 @@ def child(case: str, folder: str, rows: int, seed: int) -> None:
     """Runs in the fresh process: make the data ready, then measure one step."""
     import foilkit
     from foilkit import FactBase, Theory
-    from foilkit.parser import read_facts
+    from foilkit.factfiles import read_facts
     from foilkit.terms import Atom, Var
 
     folder = Path(folder)

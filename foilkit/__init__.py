@@ -23,7 +23,7 @@ _LAZY = {
     "parse_clause": "parser",
     "parse_atom": "parser",
     "parse_term": "parser",
-    "read_facts": "parser",
+    "read_facts": "factfiles",
     "evaluate": "datalog",
     "FOIL": "foil",
     "Task": "task",

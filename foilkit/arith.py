@@ -80,7 +80,7 @@ def apply(functor: str, operands: Sequence[np.ndarray], symbols: SymbolTable) ->
         return np.empty(0, dtype=np.int64)
     stacked = np.stack(operands, axis=1)
     combos, inverse = np.unique(stacked, axis=0, return_inverse=True)
-    values = symbols._values
+    values = symbols.values_by_id
     results = []
     for combo in combos.tolist():
         args = [values[i] for i in combo]

@@ -21,6 +21,9 @@ from pathlib import Path
 
 from .errors import DatalogError, ParseError, TaskError
 from .facts import FactBase
+from .fileio import read_text
+from .messages import count, listing
+from .statements import line_of, neck, statements
 from .terms import COMPARISONS, Clause, Directive, Program, ground_value
 
 Key = tuple[str, int]
@@ -44,9 +47,8 @@ class _Item:
 def read_background(path: Path, warnings: list[str], bias=None) -> FactBase:
     """The fact base of `bk.pl`; Prolog-only predicates become external relations."""
     from .parser import parse_program
-    from .task import _read_text, count, listing
 
-    text = _read_text(path)
+    text = read_text(path, error=TaskError)
     facts = FactBase()
     try:
         program = parse_program(text, filename=str(path), facts=facts)
@@ -103,9 +105,7 @@ def read_background(path: Path, warnings: list[str], bias=None) -> FactBase:
 
 
 def _line(text: str, item) -> int | str:
-    from .task import _line_of
-
-    return _line_of(text, item)
+    return line_of(text, item)
 
 
 def _add_ground(facts: FactBase, clause: Clause) -> bool:
@@ -131,30 +131,8 @@ def _refused(clause: Clause, where: str) -> DatalogError | None:
 # ---------------------------------------------------------------- statements --
 
 
-def neck(statement: str) -> int:
-    """Offset of the `:-` that separates head and body (outside brackets and quotes)."""
-    depth, i, n = 0, 0, len(statement)
-    while i < n:
-        c = statement[i]
-        if c in "'\"`":
-            end = statement.find(c, i + 1)
-            while end > 0 and statement[end - 1] == "\\":
-                end = statement.find(c, end + 1)
-            i = n if end < 0 else end + 1
-            continue
-        if c in "([{":
-            depth += 1
-        elif c in ")]}":
-            depth -= 1
-        elif depth == 0 and statement.startswith(":-", i):
-            return i
-        i += 1
-    return -1
-
-
 def _statements(text: str, path: Path, facts: FactBase) -> list[_Item]:
     """Every statement of a file the grammar cannot read whole, one at a time."""
-    from .bias import statements
     from .parser import parse_atom, parse_program
 
     out = []
@@ -268,7 +246,6 @@ def _load_prolog(engine, path, directives, prolog, datalog, facts, warnings) -> 
     messages = engine.load_text("\n".join(parts) + "\n", name=str(path))
     messages = [m for m in messages if not m.startswith("Singleton")]
     if messages:
-        from .task import listing
 
         warnings.append(f"{path}: SWI-Prolog, loading the Prolog part: {listing(messages)}")
 

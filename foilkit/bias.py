@@ -24,14 +24,16 @@ declaration missing its `).`) is a ParseError at its line.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import ParseError, TaskError
 from .facts import FactBase
-from .task import Key, count, format_keys, listing
+from .messages import count, format_keys, listing
+from .statements import neck, statements
 from .terms import Clause, Compound, Const, Term
+
+Key = tuple[str, int]
 
 _LIMITS = ("max_vars", "max_body", "max_clauses")
 _TRAILING_COMMA = re.compile(r",\s*\)\s*\)(?=\s*\.\Z)")
@@ -70,55 +72,6 @@ def _shorten(text: str) -> str:
     return text if len(text) <= _SHOWN_CHARS else text[: _SHOWN_CHARS - 3] + "..."
 
 
-def statements(text: str) -> Iterator[tuple[int, str]]:
-    """Split Prolog text into `(line, statement)` pairs, each ending with its `.`.
-
-    Quotes and comments are respected, and a `.` inside a number such as
-    `0.5` does not end a statement. Trailing text without a final `.` is
-    returned as a last statement so that the caller can report it.
-    """
-    i, n, line = 0, len(text), 1
-    start: int | None = None
-    start_line = 1
-    while i < n:
-        c = text[i]
-        if c == "\n":
-            line += 1
-            i += 1
-            continue
-        if c == "%":
-            while i < n and text[i] != "\n":
-                i += 1
-            continue
-        if c == "/" and text.startswith("/*", i):
-            end = text.find("*/", i + 2)
-            end = n if end < 0 else end + 2
-            line += text.count("\n", i, end)
-            i = end
-            continue
-        if c.isspace():
-            i += 1
-            continue
-        if start is None:
-            start, start_line = i, line
-        if c in "'\"":
-            i += 1
-            while i < n and text[i] != c:
-                if text[i] == "\\":
-                    i += 1
-                elif text[i] == "\n":
-                    line += 1
-                i += 1
-            i += 1
-            continue
-        if c == "." and (i + 1 >= n or text[i + 1].isspace() or text[i + 1] == "%"):
-            yield start_line, text[start : i + 1]
-            start = None
-        i += 1
-    if start is not None:
-        yield start_line, text[start:].strip()
-
-
 def read_bias(path: str | Path) -> Bias:
     """Read a `bias.pl` file (errors and warnings name it)."""
     from .fileio import read_text
@@ -129,7 +82,6 @@ def read_bias(path: str | Path) -> Bias:
 
 def parse_bias(text: str, filename: str = "bias.pl") -> Bias:
     """The declarations of bias text; a malformed declaration is a `TaskError`."""
-    from .background import neck
     from .parser import parse_program
 
     bias = Bias(filename=filename)

@@ -112,7 +112,7 @@ class Table:
         return self.take(keep[self.origin])
 
 
-class _Probe:
+class Probe:
     """One relation sorted on the integer key of some argument positions."""
 
     __slots__ = ("rows", "order", "keys", "starts", "counts", "steps", "bound", "dense",
@@ -235,7 +235,7 @@ class Store:
         self.facts = facts
         self.symbols = facts.symbols
         self._override: dict[Key, np.ndarray] = {}
-        self._probes: dict[tuple, _Probe] = {}
+        self._probes: dict[tuple, Probe] = {}
         # body_covers results by (examples, body): the learner asks again and again
         # about the clauses it is not changing while it prunes a theory.
         self._covers: dict[tuple, np.ndarray] = {}
@@ -276,7 +276,7 @@ class Store:
             rows = self.rows(key)
             for i, j in same:
                 rows = rows[rows[:, i] == rows[:, j]]
-            probe = self._probes[cache_key] = _Probe(rows, bound, self.radix)
+            probe = self._probes[cache_key] = Probe(rows, bound, self.radix)
         return probe
 
     def numeric(self, ids: np.ndarray) -> np.ndarray:
@@ -353,7 +353,7 @@ def extension_counts(store: Store, table: Table, lit: Lit) -> np.ndarray:
 
 
 # Cells (candidates x bindings) scored at once; bounds the memory of a batch.
-_BATCH_CELLS = 1 << 21
+BATCH_CELLS = 1 << 21
 
 
 def iter_batch_counts(
@@ -369,7 +369,7 @@ def iter_batch_counts(
     """
     probe = store.probe(key, bound, ())
     n = cols.shape[1]
-    step = max(1, _BATCH_CELLS // max(n, 1))
+    step = max(1, BATCH_CELLS // max(n, 1))
     for lo in range(0, len(feeds), step):
         part = feeds[lo : lo + step]
         if not bound:

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .bindings import _Probe
+from .bindings import Probe
 from .facts import SymbolTable, unique_rows
 
 Key = tuple[str, int]
@@ -94,7 +94,7 @@ class ExternalRelation:
 
 
 class ExternalProbe:
-    """What `bindings._Probe` offers, over an external relation fetched as it is probed."""
+    """What `bindings.Probe` offers, over an external relation fetched as it is probed."""
 
     def __init__(
         self,
@@ -106,13 +106,13 @@ class ExternalProbe:
         self.relation = relation
         self.bound = bound
         self.same = same
-        self._inner: _Probe | None = None
+        self._inner: Probe | None = None
         self._built = (-1, -1)
         if not bound:
             relation.fetch(relation.pattern(()), [])
             self._settle(radix)
 
-    def _settle(self, radix: int) -> _Probe:
+    def _settle(self, radix: int) -> Probe:
         relation = self.relation
         if self._inner is None or self._built != (relation.version, radix):
             rows = relation.rows
@@ -121,11 +121,11 @@ class ExternalProbe:
             if self.bound:
                 # Values interned by this very fetch cannot match a row of the table.
                 rows = rows[(rows[:, list(self.bound)] < radix).all(axis=1)]
-            self._inner = _Probe(rows, self.bound, radix)
+            self._inner = Probe(rows, self.bound, radix)
             self._built = (relation.version, radix)
         return self._inner
 
-    def _fetched(self, cols: Sequence[np.ndarray], radix: int) -> _Probe:
+    def _fetched(self, cols: Sequence[np.ndarray], radix: int) -> Probe:
         pattern = self.relation.pattern(self.bound)
         self.relation.fetch(pattern, [cols[self.bound.index(p)] for p in pattern])
         return self._settle(radix)

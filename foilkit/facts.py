@@ -171,6 +171,12 @@ class SymbolTable:
     def value(self, ident: int) -> Value:
         return self._values[ident]
 
+    @property
+    def values_by_id(self) -> Sequence[Value]:
+        """Every interned value at its id, for decoding many ids in a loop (the
+        table's own list: read it, never change it)."""
+        return self._values
+
     def values(self, idents: Iterable[int]) -> list[Value]:
         vals = self._values
         return [vals[i] for i in idents]
@@ -576,7 +582,7 @@ class FactBase:
                 out._relation(key).replace(rel.settle())
         return out
 
-    # -- tables (foilkit.tables; pyarrow) ----------------------------------------
+    # -- tables (foilkit.frames; pyarrow) ----------------------------------------
 
     @classmethod
     def from_arrow(cls, name: str, table, types=None, nulls: str = "error") -> FactBase:
@@ -595,20 +601,20 @@ class FactBase:
 
     def add_table(self, name: str, table, types=None, nulls: str = "error") -> Key:
         """Add a table's rows as facts of `name` (see `from_arrow`); returns its key."""
-        from .tables import add_table
+        from .frames import add_table
 
         return add_table(self, name, table, types=types, nulls=nulls)
 
     def to_arrow(self, name: str, arity: int, columns: Sequence[str] | None = None):
         """The facts of `name/arity` as a pyarrow Table (the table's own column
         names, or `columns`, or arg0, arg1, ...)."""
-        from .tables import to_arrow
+        from .frames import to_arrow
 
         return to_arrow(self, name, arity, columns)
 
     def to_pandas(self, name: str, arity: int, columns: Sequence[str] | None = None):
         """The facts of `name/arity` as a pandas DataFrame (columns as in `to_arrow`)."""
-        from .tables import to_pandas
+        from .frames import to_pandas
 
         return to_pandas(self, name, arity, columns)
 

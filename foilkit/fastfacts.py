@@ -19,11 +19,14 @@ from dataclasses import dataclass
 from functools import cache, cached_property
 from itertools import chain, repeat
 from operator import itemgetter
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .facts import FactBase
 from .terms import Atom, Clause, Const
+
+if TYPE_CHECKING:
+    from .facts import FactBase
 
 # One escape sequence inside quotes (ISO/SWI-Prolog set): a named character,
 # `\xHEX\` or `\OCTAL\` codes, or a backslash-newline continuation.

@@ -249,9 +249,9 @@ class Covering:
     definition recursive literals look up, and the covering loop over them.
 
     It holds the estimator's hyper-parameters as attributes of its own (the
-    growers and the beam read them there) and the values they resolve to for
-    this task: `_max_body`, `_max_vars` (hidden argument included) and
-    `_negation`. `run` returns the learned Theory.
+    growers and the beam read them there), with `max_body`, `max_vars` (hidden
+    argument included) and `negation` resolved for this task; `trace` and
+    `out_of_time()` serve the growers too. `run` returns the learned Theory.
     """
 
     def __init__(self, params: FOIL, task: Task, start: float) -> None:
@@ -265,22 +265,22 @@ class Covering:
         )
         self.task = task
         self.problem = problem
-        self._trace = Trace(self.verbose, problem)
+        self.trace = Trace(self.verbose, problem)
         self._deadline = None if self.time_limit is None else start + self.time_limit
         self.timed_out_ = False
         hidden = 1 if problem.hidden else 0
-        self._negation = ("bound" if problem.hidden else True) if self.negation == "auto" \
+        self.negation = ("bound" if problem.hidden else True) if self.negation == "auto" \
             else self.negation
-        self._max_body = self.max_body or task.max_body
+        self.max_body = self.max_body or task.max_body
         visible_vars = self.max_vars or task.max_vars or (task.arity + 12)
-        self._max_vars = max(visible_vars, task.arity) + hidden
+        self.max_vars = max(visible_vars, task.arity) + hidden
 
     # -- the covering loop ----------------------------------------------------
 
     def run(self) -> Theory:
         """Cover, prune and choose among the passes; the theory as a program."""
         task, problem = self.task, self.problem
-        self._trace.start(task, int(problem.is_pos.sum()), int((~problem.is_pos).sum()))
+        self.trace.start(task, int(problem.is_pos.sum()), int((~problem.is_pos).sum()))
         max_clauses = self.max_clauses or task.max_clauses or len(problem.examples)
         grow, test = self._split(problem)
         clauses = self._learn(problem, grow, test, max_clauses)
@@ -318,9 +318,9 @@ class Covering:
         flat_problem = replace(
             problem, signatures=[s for s in problem.signatures if s.key != problem.target]
         )
-        self._trace.pass_("without recursion")
+        self.trace.pass_("without recursion")
         flat = self._cover_and_prune(flat_problem, grow, test, max_clauses)
-        if self._out_of_time():
+        if self.out_of_time():
             return flat
         best = (self._theory_cost(problem, flat, grow), flat)
         completion = self._completion(problem, flat, positives)
@@ -328,11 +328,11 @@ class Covering:
         recursive = False
         for known in lookups:
             # Errors are next to last in the cost, with or without its leading bits.
-            if known is positives and (recursive or best[0][-2] == 0) or self._out_of_time():
+            if known is positives and (recursive or best[0][-2] == 0) or self.out_of_time():
                 break
             self._known, self._extend_known = known, known is completion
             problem.store.set_rows(problem.target, known)
-            self._trace.pass_(
+            self.trace.pass_(
                 f"recursive, calls look up the positives and what those clauses derive "
                 f"({len(known)} tuples)"
                 if known is completion else f"recursive, calls look up the {len(known)} positives"
@@ -342,16 +342,16 @@ class Covering:
             cost = self._theory_cost(problem, theory, grow)
             if _exact_first(cost) < _exact_first(best[0]):
                 best = (cost, theory)
-        self._trace.theory("chosen", [c.body for c in best[1]], best[0])
+        self.trace.theory("chosen", [c.body for c in best[1]], best[0])
         return best[1]
 
     def _cover_and_prune(self, problem: Problem, grow, test, max_clauses: int) -> list[Clause]:
         clauses = self._cover(problem, grow, test, max_clauses)
         if self.prune and self.mdl and self.prune_split == 0:
-            clauses = prune_theory(problem, clauses, grow, self._out_of_time)
-        if self._trace.level:
+            clauses = prune_theory(problem, clauses, grow, self.out_of_time)
+        if self.trace.level:
             cost = self._theory_cost(problem, clauses, grow)
-            self._trace.theory("after pruning", [c.body for c in clauses], cost)
+            self.trace.theory("after pruning", [c.body for c in clauses], cost)
         return clauses
 
     def _completion(self, problem: Problem, clauses: list[Clause], base: np.ndarray):
@@ -397,9 +397,9 @@ class Covering:
         remaining = problem.is_pos & grow
         clauses: list[Clause] = []
         bar = _progress_bar(self.progress and not self.verbose, int(remaining.sum()))
-        trace = self._trace
+        trace = self.trace
         self._measure = Measure()
-        while remaining.any() and len(clauses) < max_clauses and not self._out_of_time():
+        while remaining.any() and len(clauses) < max_clauses and not self.out_of_time():
             active = remaining | (grow & ~problem.is_pos)
             trace.growing(int(remaining.sum()), int((grow & ~problem.is_pos).sum()))
             clause = self._find_clause(problem, np.flatnonzero(active))
@@ -442,20 +442,20 @@ class Covering:
         chases noise costs more than the errors it removes."""
         grower = Grower(self, problem, self._measure)
         clause = grower.grow(active) if self.search != "beam" else None
-        if self.search == "greedy" or self._out_of_time():
+        if self.search == "greedy" or self.out_of_time():
             return clause
         is_pos = problem.is_pos[active]
         if clause is not None and self.search == "auto":
             covered = covered_examples(clause.table, len(active))
             if not (covered & ~is_pos).any():
                 return clause
-        beamed = beam_clause(grower, active, self.beam_width, self._max_body or _BEAM_DEPTH)
+        beamed = beam_clause(grower, active, self.beam_width, self.max_body or _BEAM_DEPTH)
         if beamed is None:
             return clause
         if clause is not None and self._clause_cost(clause, is_pos) <= \
                 self._clause_cost(beamed, is_pos):
             return clause
-        self._trace.pass_note(f"beam search found {self._trace._clause(beamed.body)}")
+        self.trace.pass_note(f"beam search found {self.trace.clause_text(beamed.body)}")
         return beamed
 
     def _clause_cost(self, clause: Clause, is_pos: np.ndarray) -> float:
@@ -498,7 +498,7 @@ class Covering:
             trial = without_literal(body, i, len(problem.head_types))
             if not trial:
                 continue
-            if self._out_of_time():
+            if self.out_of_time():
                 break
             score = errors(trial)
             if score <= current and terminates(trial):
@@ -530,7 +530,7 @@ class Covering:
             return True
         return (hits & ~problem.is_pos).sum() / hits.sum() <= self.max_fp_rate
 
-    def _out_of_time(self) -> bool:
+    def out_of_time(self) -> bool:
         if self._deadline is not None and time.perf_counter() > self._deadline:
             self.timed_out_ = True
         return self.timed_out_

@@ -15,12 +15,13 @@ A `.d` file has three parts, in this order:
 
 `\\` escapes a delimiter inside a constant (`,` `.` `(` `)` `;` `:`).
 
-`format_foil6` / `write_foil6` turn any task (a task directory's, say) into
-such a file, for FOIL 6.4 itself to learn from: types declared or inferred
-as the learner infers them, the other relations as background, the
+`foilkit.foil6_writer` (`format_foil6` / `write_foil6`) turns any task (a
+task directory's, say) into such a file, for FOIL 6.4 itself to learn from:
+types declared or inferred as the learner infers them, the other relations as background, the
 negatives the task gives (none, when it has none: FOIL 6 then takes the
 closed world over the types, as foilkit does) and its test cases.
 
+    >>> from foilkit.task import Task
     >>> tasks = parse_foil6('''X: a, b, c.
     ...
     ... p(X)
@@ -30,7 +31,7 @@ closed world over the types, as foilkit does) and its test cases.
     ... *q(X,X) #-
     ... a,b
     ... .
-    ... ''')
+    ... ''', make=Task)
     >>> [(t.target, t.pos, t.neg, t.directions) for t in tasks]
     [('p', [('a',), ('b',)], None, {('q', 2): ('in', 'out')})]
 """
@@ -38,12 +39,21 @@ closed world over the types, as foilkit does) and its test cases.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, TypeVar
 
 from .errors import TaskError
-from .facts import FactBase, SymbolTable, unique_values
-from .task import Key, Task, Value, count, format_example, listing
+from .facts import FactBase, SymbolTable
+from .messages import count, format_example, listing
+from .terms import Value
+
+if TYPE_CHECKING:
+    from .task import Task
+
+Key = tuple[str, int]
+T = TypeVar("T")
 
 _HEADER = re.compile(r"(\*?)([^\s(),;:*#][^\s(),;:]*)\s*\(([^()]*)\)\s*(\S*)\s*\Z")
 _INT = re.compile(r"[-+]?\d+\Z")
@@ -81,12 +91,13 @@ class _Relation:
         return (self.name, len(self.types))
 
 
-def read_foil6(path: str | Path) -> list[Task]:
-    """The tasks of a `.d` file: one per target relation, in file order."""
+def read_foil6(path: str | Path, *, make: Callable[..., T]) -> list[T]:
+    """The tasks of a `.d` file, built by `make` (the Task class; `Task.from_foil6`
+    passes it): one per target relation, in file order."""
     from .fileio import read_text
 
     path = Path(path)
-    return parse_foil6(read_text(path, error=TaskError), filename=str(path))
+    return parse_foil6(read_text(path, error=TaskError), filename=str(path), make=make)
 
 
 def split_unescaped(text: str, sep: str) -> list[str]:
@@ -124,8 +135,9 @@ def _constant(token: str) -> Value:
 
 
 class _Reader:
-    def __init__(self, text: str, filename: str) -> None:
+    def __init__(self, text: str, filename: str, make: Callable[..., object]) -> None:
         self.filename = filename
+        self.make = make
         # `|` starts a comment, as in FOIL 6 (`\\|` is a bar in a name); a line that is
         # only a comment is not there at all. `numbers` keeps the file's line numbers.
         self.lines, self.numbers = [], []
@@ -363,7 +375,7 @@ class _Reader:
                 if key != rel.key:
                     background.add_rows(key, full.relation(*key))
             tasks.append(
-                Task(
+                self.make(
                     background,
                     rel.name,
                     len(rel.types),
@@ -404,116 +416,11 @@ class _Reader:
                 )
 
 
-# -- writing ----------------------------------------------------------------------
-
-_DELIMITERS = re.compile(r"([\\,.():;|])")
-
-
-def _escape(value: Value, where: str) -> str:
-    text = str(value)
-    if text in (MISSING, "^") or not text.strip() or text != text.strip() or "\n" in text:
-        raise TaskError(
-            f"{where}: constant {text!r} cannot be written to a FOIL 6 file (FOIL 6 reads "
-            f"'?' and '^' as missing values and drops spaces at either end of a name)"
-        )
-    return _DELIMITERS.sub(r"\\\1", text)
-
-
-def format_foil6(task: Task) -> str:
-    """`task` as the text of a FOIL 6 `.d` file (`read_foil6` reads it back).
-
-    Relations outside the task's body predicates are left out; the target's
-    keys come from its modes or directions. Strings that read as numbers come
-    back as numbers, as from any `.d` file.
-    """
-    from .problem import build_problem
-
-    where = task.name or f"{task.target}/{task.arity}"
-    if task.interpretations:
-        raise TaskError(f"{where}: a task of interpretations has no FOIL 6 form")
-    problem = build_problem(task, recursion=False, max_negatives=1)
-    symbols = problem.store.symbols
-    external = [sig.key for sig in problem.signatures if sig.key in task.background.externals]
-    if external:
-        raise TaskError(
-            f"{where}: {', '.join(f'{n}/{a}' for n, a in external)} are defined in Prolog, "
-            "not by facts: a FOIL 6 file cannot hold them"
-        )
-    relations = [(sig.key, sig.types) for sig in problem.signatures]
-    relations.append((task.key, problem.head_types))
-    continuous = problem.continuous
-    if task.neg is None and continuous & set(problem.head_types):
-        raise TaskError(
-            f"{where}: FOIL 6 cannot take the closed world of a target with continuous "
-            f"arguments; give negative examples"
-        )
-    values: dict[str, dict[Value, None]] = {}
-    for tname in task.ordered:
-        values[tname] = dict.fromkeys((task.domains or {}).get(tname, ()))
-    for key, types in relations:
-        rows = task.background.relation(*key) if key != task.key else problem.examples[:0]
-        for i, tname in enumerate(types):
-            column = values.setdefault(tname, {})
-            column.update(dict.fromkeys(symbols.values(unique_values(rows[:, i]).tolist())))
-    examples = [*task.pos, *(task.neg or ()), *(task.test_pos or ()), *(task.test_neg or ())]
-    for i, tname in enumerate(problem.head_types):
-        values[tname].update(dict.fromkeys(e[i] for e in examples))
-    for tname, domain in (task.domains or {}).items():
-        if tname in values:
-            values[tname].update(dict.fromkeys(domain))
-    theory = {
-        t: set(symbols.values(ids.tolist())) for t, ids in problem.constants.items()
-    }
-    lines = []
-    for tname, domain in values.items():
-        name = ("*" if tname in task.ordered else "") + _escape(tname, where)
-        if tname in continuous:
-            lines.append(f"{name}: continuous.")
-            continue
-        listed = [
-            ("*" if v in theory.get(tname, ()) else "") + _escape(v, where) for v in domain
-        ]
-        lines.append(f"{name}: {', '.join(listed)}.")
-    lines.append("")
-    modes = task.modes or {}
-    for key, types in relations:
-        patterns = modes.get(key) or ([task.directions[key]] if key in (task.directions or {})
-                                      else [])
-        keys = "/".join("".join("#" if m == "in" else "-" for m in p) for p in patterns)
-        header = f"{'' if key == task.key else '*'}{_escape(key[0], where)}({_tuple(types, where)})"
-        lines.append(f"{header} {keys}".rstrip())
-        if key == task.key:
-            lines += [_tuple(e, where) for e in task.pos]
-            if task.neg is not None:
-                lines.append(";")
-                lines += [_tuple(e, where) for e in task.neg]
-        else:
-            rows = task.background.relation(*key)
-            lines += [_tuple(symbols.values(r), where) for r in rows.tolist()]
-        lines.append(".")
-    if task.test_pos or task.test_neg:
-        lines += ["", _escape(task.target, where)]
-        lines += [f"{_tuple(e, where)}: +" for e in task.test_pos or ()]
-        lines += [f"{_tuple(e, where)}: -" for e in task.test_neg or ()]
-        lines.append(".")
-    return "\n".join(lines) + "\n"
-
-
-def _tuple(values, where: str) -> str:
-    return ",".join(_escape(v, where) for v in values)
-
-
-def write_foil6(task: Task, path: str | Path) -> None:
-    """Write `format_foil6(task)` to `path` atomically (foilkit.fileio.atomic_write)."""
-    from .fileio import atomic_write
-
-    atomic_write(path, format_foil6(task), error=TaskError, what="FOIL 6 file")
-
-
 def _unique(examples: list[tuple]) -> list[tuple]:
     return list(dict.fromkeys(examples))
 
 
-def parse_foil6(text: str, filename: str = "<text>") -> list[Task]:
-    """The tasks of `.d` text; `filename` names it in error messages."""
-    return _Reader(text, filename).read()
+def parse_foil6(text: str, filename: str = "<text>", *, make: Callable[..., T]) -> list[T]:
+    """The tasks of `.d` text, built by `make` (the Task class); `filename` names it
+    in error messages."""
+    return _Reader(text, filename, make).read()

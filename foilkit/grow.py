@@ -93,11 +93,11 @@ class Grower:
         clause = self.start_clause(active)
         recovers = learner.backups
         while self._extend(clause) and self._saved is None and self._alternatives \
-                and recovers > 0 and not learner._out_of_time():
+                and recovers > 0 and not learner.out_of_time():
             recovers -= 1
             branch = self._alternatives.pop(0)[2]
             clause = self._restore(branch)
-            learner._trace.recover(clause.body)
+            learner.trace.recover(clause.body)
         clause = self._better_of(clause)
         return clause if clause.body else None
 
@@ -113,7 +113,7 @@ class Grower:
         learner, problem, is_pos, total = self.learner, self.problem, self._is_pos, self._total
         best_state = (self._total, 0, clause.table, 0)  # negatives covered, body length, ...
         stalled = 0
-        while not self._full(clause) and not learner._out_of_time():
+        while not self._full(clause) and not learner.out_of_time():
             pos_rows = is_pos[clause.table.origin]
             p0 = int(pos_rows.sum())
             n0 = len(pos_rows) - p0
@@ -121,7 +121,7 @@ class Grower:
                 return False
             scored, n_candidates = score_candidates(
                 problem, clause.body, clause.var_types, clause.table, pos_rows,
-                max_vars=learner._max_vars, negation=learner._negation,
+                max_vars=learner.max_vars, negation=learner.negation,
                 equality=learner.equality, thresholds=learner.thresholds,
                 depths=clause.depths, max_depth=learner.max_depth,
             )
@@ -132,7 +132,7 @@ class Grower:
                                         or best.gain < learner.determinate_ratio * max_gain):
                 added = self._add_determinate_literals(clause, scored)
                 if added:
-                    learner._trace.added(clause.body, added, None, clause.table, is_pos)
+                    learner.trace.added(clause.body, added, None, clause.table, is_pos)
                     continue
             choices = self._choose_literals(clause, scored, n_candidates)
             if not choices:
@@ -140,8 +140,8 @@ class Grower:
             for alternative in choices[1:]:
                 self._remember(clause, alternative, n_candidates)
             chosen = choices[0]
-            self._add_literal(clause, chosen.lit, n_candidates)
-            learner._trace.added(clause.body, 1, chosen.gain, clause.table, is_pos)
+            self.add_literal(clause, chosen.lit, n_candidates)
+            learner.trace.added(clause.body, 1, chosen.gain, clause.table, is_pos)
             # Literals that multiply bindings without excluding a negative example
             # are how noise makes FOIL ramble; after a few, go back and stop.
             negatives = int((covered_examples(clause.table, total) & ~is_pos).sum())
@@ -200,7 +200,7 @@ class Grower:
                     continue
             if learner.mdl and bits > mdl.explicit_bits(s.kept_pos, total):
                 continue
-            if s.lit.key == self.problem.target and not self._terminates(clause, s.lit):
+            if s.lit.key == self.problem.target and not self.terminates(clause, s.lit):
                 continue
             out.append(s)
         return out
@@ -235,7 +235,7 @@ class Grower:
                 continue
             if learner.mdl and bits > mdl.explicit_bits(s.kept_pos, total):
                 continue
-            if s.lit.key == self.problem.target and not self._terminates(clause, s.lit):
+            if s.lit.key == self.problem.target and not self.terminates(clause, s.lit):
                 continue
             best, found = key, s
         if found is not None:
@@ -252,13 +252,13 @@ class Grower:
         key = (pos / n if n else 0.0, pos, -clause.bits)
         if self._saved[0] > key:
             saved = self._restore(self._saved[1])
-            self.learner._trace.saved(saved.body)
+            self.learner.trace.saved(saved.body)
             return saved
         return clause
 
     def _restore(self, branch: _Branch) -> Clause:
         clause = branch.clause.copy()
-        self._add_literal(clause, branch.lit, branch.n_candidates)
+        self.add_literal(clause, branch.lit, branch.n_candidates)
         return clause
 
     # -- determinate literals -------------------------------------------------------
@@ -278,7 +278,7 @@ class Grower:
         candidates = [s for s in scored if s.determinate and s.new_vars
                       and not s.lit.is_comparison and not s.lit.negated]
         for s in sorted(candidates, key=lambda s: _determinate_priority(s, problem.target)):
-            if clause.table.width + s.new_vars > learner._max_vars or self._full(clause):
+            if clause.table.width + s.new_vars > learner.max_vars or self._full(clause):
                 break
             shape = literal_shape(s.lit, width)
             if shape in present:
@@ -286,22 +286,22 @@ class Grower:
             present.add(shape)
             shift = clause.table.width - width
             lit = Lit(s.lit.pred, tuple(a + shift if a >= width else a for a in s.lit.args))
-            if lit.key == problem.target and not self._terminates(clause, lit):
+            if lit.key == problem.target and not self.terminates(clause, lit):
                 continue
             table = extend(problem.store, clause.table, lit)
             if _duplicates_a_column(table, clause.table.width):
                 continue
-            self._add_literal(clause, lit, 0, table)
+            self.add_literal(clause, lit, 0, table)
             added += 1
         return added
 
     # -- helpers ----------------------------------------------------------------------
 
     def _full(self, clause: Clause) -> bool:
-        limit = self.learner._max_body
+        limit = self.learner.max_body
         return limit is not None and len(clause.body) >= limit
 
-    def _add_literal(self, clause: Clause, lit: Lit, n_candidates: int, table=None) -> None:
+    def add_literal(self, clause: Clause, lit: Lit, n_candidates: int, table=None) -> None:
         problem = self.problem
         width = clause.table.width
         if lit.key == problem.target and not lit.is_comparison:
@@ -319,7 +319,7 @@ class Grower:
         clause.body.append(lit)
         clause.choices.append(n_candidates)
 
-    def _terminates(self, clause: Clause, lit: Lit) -> bool:
+    def terminates(self, clause: Clause, lit: Lit) -> bool:
         """FOIL's guard on a recursive literal: some argument it takes from the clause must
         decrease in a well-founded order over the bindings, in a lexicographic measure that
         every recursive literal of the theory so far decreases too (`foilkit.recursion`)."""

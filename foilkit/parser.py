@@ -16,7 +16,8 @@ without lark (sparing a script of a few rules lark's import). All paths
 give equal objects (the tests check it) and every error names its true file
 position. Pass `facts=FactBase()` to `parse_program` to
 have ground facts of constants go straight into a fact base instead of the
-returned Program; `read_facts` loads a fact file that way and nothing else.
+returned Program; `foilkit.factfiles.read_facts` loads a fact file that way and
+nothing else.
 
 Dialects: "prolog" (default) and "souffle", the convention of the
 datalog-conformance suite, where every bare identifier in an argument is a
@@ -39,17 +40,14 @@ saying so, not a RecursionError in whatever walks the terms later.
 
 from __future__ import annotations
 
-import os
 import re
 from collections import defaultdict
 from collections.abc import Callable, Iterator
 from typing import IO, TYPE_CHECKING
 
 from .errors import ParseError
-from .facts import FactBase
 from .fastfacts import DIALECTS, Dialect, FastPathMiss, block_clauses, load_block
 from .fastrules import plain_clause
-from .fileio import text_blocks
 from .grammar import (
     STARTS,
     BadToken,
@@ -64,9 +62,11 @@ if TYPE_CHECKING:
     from lark import Token
     from lark.exceptions import UnexpectedInput
 
-__all__ = ["parse_program", "parse_clause", "parse_atom", "parse_term", "read_facts"]
+    from .facts import FactBase
 
-_BLOCK = 1 << 18  # characters of fact lines decoded at once: bounds the transient memory
+__all__ = ["parse_program", "parse_clause", "parse_atom", "parse_term", "load_text", "load_blocks"]
+
+BLOCK = 1 << 18  # characters of fact lines decoded at once: bounds the transient memory
 
 MAX_DEPTH = 100
 """How deep terms may nest; deeper ones would exhaust Python's stack where they are used."""
@@ -453,7 +453,7 @@ class _Reader:
         text, n = self.text, len(self.text)
         pos = 0
         while pos < n:
-            end = text.find("\n", pos + _BLOCK) + 1 or n
+            end = text.find("\n", pos + BLOCK) + 1 or n
             if on_block(text[pos:end], True):
                 pos = end
                 continue
@@ -540,7 +540,7 @@ def parse_program(
     (2, ['p(X) :- e(X,_).'])
     """
     _check_text(text, "parse_program")
-    if facts is not None and not isinstance(facts, FactBase):
+    if facts is not None and not callable(getattr(facts, "add_rows", None)):
         raise TypeError(f"parse_program: facts must be a FactBase or None, not "
                         f"{type(facts).__name__}")
     reader = _Reader(text, filename, dialect)
@@ -585,7 +585,11 @@ def parse_term(text: str, *, filename: str | None = None, dialect: str = "prolog
     return _Reader(text, filename, dialect).parse("term")
 
 
-def _load(facts: FactBase, text: str, filename: str | None, dialect: str, first_line: int) -> None:
+def load_text(
+    facts: FactBase, text: str, filename: str | None, dialect: str, first_line: int = 1
+) -> None:
+    """Add the ground facts of `text` to `facts` (a ParseError for anything else but
+    directives); `first_line` is the file line `text` starts at, for errors."""
     reader = _Reader(text, filename, dialect, first_line)
     pending = _Pending()
 
@@ -607,15 +611,15 @@ def _load(facts: FactBase, text: str, filename: str | None, dialect: str, first_
     pending.flush(facts)
 
 
-def _stream_blocks(f: IO[str]) -> Iterator[str]:
-    """An open text file in blocks of about _BLOCK characters cut at line ends."""
-    while block := f.read(_BLOCK):
+def stream_blocks(f: IO[str]) -> Iterator[str]:
+    """An open text file in blocks of about BLOCK characters cut at line ends."""
+    while block := f.read(BLOCK):
         if not block.endswith("\n"):
             block += f.readline()
         yield block
 
 
-def _load_blocks(
+def load_blocks(
     facts: FactBase, blocks: Iterator[str], filename: str | None, dialect: str
 ) -> None:
     """Load a file block by block, so that a big file of plain facts is never
@@ -628,44 +632,6 @@ def _load_blocks(
         except FastPathMiss:
             taken = False
         if not taken:
-            _load(facts, block + "".join(blocks), filename, dialect, line)
+            load_text(facts, block + "".join(blocks), filename, dialect, line)
             return
         line += block.count("\n")
-
-
-def read_facts(
-    source: str | os.PathLike | IO[str],
-    factbase: FactBase | None = None,
-    *,
-    filename: str | None = None,
-    dialect: str = "prolog",
-) -> FactBase:
-    """Load a file of ground facts into a FactBase (a new one unless given).
-
-    `source` is a path (`pathlib.Path`, or a str without newline or '('), an
-    open text file, or the text itself. Directives are skipped; a rule or a
-    fact with variables or compound arguments is a ParseError, since a fact
-    base holds constants only (use `parse_program(text, facts=fb)` for files
-    that mix facts and rules). A path that is missing or not UTF-8 text is a
-    FileError (foilkit.fileio.text_blocks).
-
-    >>> fb = read_facts("edge(a,b).\\nedge(b,c).\\n")
-    >>> fb.relation("edge", 2).shape
-    (2, 2)
-    """
-    if dialect not in STARTS:
-        raise ValueError(f"dialect must be 'prolog' or 'souffle', not {dialect!r}")
-    facts = factbase if factbase is not None else FactBase()
-    if hasattr(source, "read"):
-        _load_blocks(
-            facts, _stream_blocks(source), filename or getattr(source, "name", None), dialect
-        )
-    elif isinstance(source, os.PathLike) or not (
-        "\n" in source or "(" in source or not source.strip()
-    ):
-        path = os.fspath(source)
-        blocks = text_blocks(path, size=_BLOCK, what="facts")
-        _load_blocks(facts, blocks, filename or path, dialect)
-    else:
-        _load(facts, source, filename, dialect, 1)
-    return facts

@@ -29,7 +29,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .bindings import Lit, Table, existence_only, extend
-from .theory import _CALL_LIMIT
+from .theory import CALL_LIMIT
 
 # Head position -> how the call's argument there compares with the head's: SAME (the
 # head's own variable), None (smaller as a number), or the (head value, call value)
@@ -129,7 +129,7 @@ def literal_orders(problem, table: Table, lit: Lit) -> Orders:
     """`call_orders` of the recursive literal `lit` on a clause's bindings `table`."""
     width = table.width
     new = lit.new_vars(width)
-    if new and len(table) * float(len(problem.store.symbols)) ** new > _CALL_LIMIT:
+    if new and len(table) * float(len(problem.store.symbols)) ** new > CALL_LIMIT:
         return {}  # its calls could not be evaluated: every value of a new variable
     pairs = [(h, a) for h, a in enumerate(lit.args) if a < width]
     if all(h == a for h, a in pairs):

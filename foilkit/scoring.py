@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bindings import _BATCH_CELLS, Lit, Table, extension_counts, iter_batch_counts
+from .bindings import BATCH_CELLS, Lit, Table, extension_counts, iter_batch_counts
 from .candidates import comparison_literals, relation_candidates, threshold_vars
 from .gain import short_cut, threshold_gains
 from .problem import Problem
@@ -230,7 +230,7 @@ def _equality_stats(singles: Sequence[Lit], cols: np.ndarray, p0: int, n0: int,
         if lit.pred in ("=", "\\=") and lit.const is None and len(lit.args) == 2
     ))
     out: dict[tuple, tuple[float, int, int, int]] = {}
-    step = max(1, _BATCH_CELLS // max(cols.shape[1], 1))
+    step = max(1, BATCH_CELLS // max(cols.shape[1], 1))
     for lo in range(0, len(pairs), step):
         part = np.array(pairs[lo : lo + step], dtype=np.int64)
         equal = cols[part[:, 0]] == cols[part[:, 1]]

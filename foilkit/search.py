@@ -39,12 +39,12 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
     for _ in range(depth):
         children: dict[bytes, tuple] = {}
         for clause in beam:
-            if learner._out_of_time():
+            if learner.out_of_time():
                 break
             pos_rows = is_pos[clause.table.origin]
             scored, n_candidates = score_candidates(
                 problem, clause.body, clause.var_types, clause.table, pos_rows,
-                max_vars=learner._max_vars, negation=learner._negation,
+                max_vars=learner.max_vars, negation=learner.negation,
                 equality=learner.equality, thresholds=learner.thresholds,
                 depths=clause.depths, max_depth=learner.max_depth,
             )
@@ -59,10 +59,10 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
                     continue
                 if learner.mdl and bits > mdl.explicit_bits(s.kept_pos, total):
                     continue
-                if s.lit.key == problem.target and not grower._terminates(clause, s.lit):
+                if s.lit.key == problem.target and not grower.terminates(clause, s.lit):
                     continue
                 child = clause.copy()
-                grower._add_literal(child, s.lit, n_candidates)
+                grower.add_literal(child, s.lit, n_candidates)
                 kept = covered_examples(child.table, total)
                 key = np.packbits(kept).tobytes()
                 if key in children:

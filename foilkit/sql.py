@@ -32,7 +32,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import FoilkitError
-from .tables import default_columns, quote_identifier
+from .frames import default_columns
+from .tables import quote_identifier
 from .terms import Clause, Const, Literal, Program, Var
 
 if TYPE_CHECKING:

@@ -42,7 +42,7 @@ from .terms import (
 
 # Rows a recursive call may expand to when some of its arguments are unbound, and rows a
 # join may make while the fixpoint is evaluated top-down (past it, the theory is too costly).
-_CALL_LIMIT = 5_000_000
+CALL_LIMIT = 5_000_000
 
 _FLIP = {"<": ">", ">": "<", "=<": ">=", ">=": "=<", "=": "=", "\\=": "\\="}
 _HEADER = re.compile(r"^%[ \t]*(target|interpretations):[ \t]*(\S.*?)[ \t]*$", re.M)
@@ -307,7 +307,7 @@ class Theory:
         per argument) the theory proves over `background`: a boolean column of the
         frame's kind (a pandas Series on the frame's index, a polars Series, an Arrow
         array)."""
-        from .tables import intern_frame, like
+        from .frames import intern_frame, like
 
         if self.interpretations:
             raise FoilkitError("predict() takes tuples over one background, not interpretations")
@@ -568,7 +568,7 @@ def least_model(
                         calls.append(_call_tuples(table, lit, domain, expanded, (p, j), radix))
                     if not len(table):
                         break
-                    table = extend(store, table, lit, exists, _CALL_LIMIT)
+                    table = extend(store, table, lit, exists, CALL_LIMIT)
                 reached = np.zeros(len(queries), dtype=bool)
                 reached[table.origin] = True
                 hit = np.flatnonzero(reached)
@@ -624,7 +624,7 @@ class _Prefix:
                 # Nothing to join, but later batches need the columns to line up.
                 table.cols += [table.origin[:0]] * lit.new_vars(table.width)
                 continue
-            table = extend(store, table, lit, exists, _CALL_LIMIT)
+            table = extend(store, table, lit, exists, CALL_LIMIT)
         if self.rest is None:
             size = max(len(self.holds), int(ids.max(initial=-1)) + 1)
             holds = np.zeros(size, dtype=bool)
@@ -740,7 +740,7 @@ def _call_tuples(
     base = _unique_rows(np.stack([table.cols[a] if a < width else zeros for a in lit.args], axis=1))
     if not free:
         return base
-    if len(base) * float(len(domain)) ** len(free) > _CALL_LIMIT:
+    if len(base) * float(len(domain)) ** len(free) > CALL_LIMIT:
         raise FoilkitError(
             f"recursive literal {lit.pred}/{len(lit.args)} has {len(free)} unbound "
             f"argument(s) over {len(domain)} constants for {len(base)} calls: too many to "

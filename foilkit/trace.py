@@ -45,7 +45,7 @@ class Trace:
         if self.level >= level:
             print(f"foil: {text}", file=sys.stderr, flush=True)
 
-    def _clause(self, body: Sequence[Lit]) -> str:
+    def clause_text(self, body: Sequence[Lit]) -> str:
         return str(clause_from_lits(self._target, self._arity, self._hidden, body))
 
     def _literal(self, body: Sequence[Lit], i: int) -> str:
@@ -80,13 +80,14 @@ class Trace:
     def recover(self, body: Sequence[Lit]) -> None:
         """Growing restarts from a backup: this body, its last literal the alternative."""
         self._say(1, f"clause {self._clauses} cannot be completed; back up to "
-                     f"{self._clause(body)}")
+                     f"{self.clause_text(body)}")
 
     def saved(self, body: Sequence[Lit]) -> None:
-        self._say(1, f"clause {self._clauses} replaced by the saved clause {self._clause(body)}")
+        self._say(1, f"clause {self._clauses} replaced by the saved clause "
+                     f"{self.clause_text(body)}")
 
     def clause(self, body: Sequence[Lit], new: int, false: int, verdict: str) -> None:
-        self._say(1, f"clause {self._clauses} {verdict}: {self._clause(body)}  "
+        self._say(1, f"clause {self._clauses} {verdict}: {self.clause_text(body)}  "
                      f"(covers {new} open positives, {false} negatives)")
 
     def theory(self, what: str, bodies: Sequence[Sequence[Lit]], cost: tuple) -> None:
@@ -95,7 +96,7 @@ class Trace:
         self._say(1, f"{what}: {len(bodies)} clause{'s' if len(bodies) != 1 else ''}, "
                      f"{_cost(cost)}")
         for body in bodies:
-            self._say(1, f"  {self._clause(body)}")
+            self._say(1, f"  {self.clause_text(body)}")
 
 
 def _cost(cost: tuple) -> str:

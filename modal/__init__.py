@@ -39,7 +39,7 @@ _LAZY = {
     "error_ratio": "metrics",
     "mean_absolute_error": "metrics",
     "format_equation": "equations",
-    "load_model": "modelfile",
+    "load_model": "model",
 }
 
 __all__ = ["ModalError", "NotFittedError", *_LAZY]

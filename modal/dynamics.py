@@ -289,20 +289,19 @@ class Dynamics(Estimator):
 
     def to_dict(self) -> dict:
         """The fitted dynamics as one JSON-ready document (each model as `modal.modelfile`)."""
-        from modal.modelfile import model_to_dict
 
         self._check_fitted()
         return {
             "format": FORMAT,
             "params": self.get_params(),
             "layout": self.layout_.to_dict(),
-            "models": [model_to_dict(m) for m in self.models_.values()],
+            "models": [m.to_dict() for m in self.models_.values()],
         }
 
     @classmethod
     def from_dict(cls, doc: object, source: str = "<dynamics>") -> Dynamics:
         """Rebuild a `Dynamics` from `to_dict()`; ModalError saying what is wrong."""
-        from modal.modelfile import model_from_dict
+        from modal.model import ModalModel
         from spatial import Layout
 
         if not isinstance(doc, dict) or doc.get("format") != FORMAT:
@@ -320,7 +319,7 @@ class Dynamics(Estimator):
                 raise ValueError(f"{len(dyn.targets_)} targets but the file has models "
                                  f"{'of another count' if isinstance(models, list) else '?'}")
             for j, (target, data) in enumerate(zip(dyn.targets_, models, strict=True)):
-                model = model_from_dict(data, f"{source}, model of {target}")
+                model = ModalModel.from_dict(data, f"{source}, model of {target}")
                 if model.target != target or list(model.feature_names_) != dyn._labels(j):
                     raise ValueError(f"the model of {target} does not read the columns a "
                                      f"dynamics over {lay!r} gives it")

@@ -38,6 +38,11 @@ def format_number(value: float, digits: int = 3) -> str:
     return text
 
 
+def short_label(label: str, focus: str) -> str:
+    """`ball.vx` -> `vx` for the modeled object; other objects keep their prefix."""
+    return label[len(focus) + 1:] if label.startswith(focus + ".") else label
+
+
 def format_equation(
     coef: Sequence[float] | np.ndarray,
     intercept: float,

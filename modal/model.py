@@ -30,9 +30,10 @@ import numpy as np
 from foilkit.estimator import Estimator
 from modal.baselines import as_state_matrix
 from modal.classifier import FactPatterns, ModeClassifier, clause_body, clause_coverage, lda_test
-from modal.equations import format_equation, format_number
+from modal.equations import format_equation, format_number, short_label
 from modal.errors import ModalError, NotFittedError
-from modal.segment import Mode, Segmenter
+from modal.modelfile import ModelFile
+from modal.segment import Segmenter
 
 FEATURES = ("properties", "state")
 UPDATES = ("revise", "retrain")
@@ -42,7 +43,7 @@ _CLASSIFIER = ("max_body", "prune_split", "max_fp_rate", "min_accuracy", "mdl", 
                "lda_fn_rate", "decision", "ridge", "cascade")
 
 
-class ModalModel(Estimator):
+class ModalModel(ModelFile, Estimator):
     """A piecewise-linear model of `target` ("object.property") at the next step.
 
     Hyper-parameters:
@@ -209,8 +210,8 @@ class ModalModel(Estimator):
         return Segmenter(
             **{name: getattr(self, name) for name in _SEGMENTER},
             seed=self.seed,
-            feature_names=[_short(names[j], obj) for j in self.feature_columns_],
-            target_name=f"{_short(self.target, obj)}'",
+            feature_names=[short_label(names[j], obj) for j in self.feature_columns_],
+            target_name=f"{short_label(self.target, obj)}'",
             progress=self.progress,
         )
 
@@ -373,7 +374,7 @@ class ModalModel(Estimator):
     # -- reading the model ----------------------------------------------------------
 
     def _names(self) -> list[str]:
-        return [_short(n, self.focus) for n in self.feature_names_]
+        return [short_label(n, self.focus) for n in self.feature_names_]
 
     def equation(self, mode: int, tol: float = 0.0) -> str:
         """Mode `mode`'s function, e.g. `vy' = -0.81*vy`; terms up to `tol` are left out
@@ -382,7 +383,7 @@ class ModalModel(Estimator):
         m = self.modes_[mode]
         names = [self._names()[j] for j in self.feature_columns_]
         return format_equation(m.coef_, m.intercept_, names,
-                               f"{_short(self.target, self.focus)}'", tol=tol)
+                               f"{short_label(self.target, self.focus)}'", tol=tol)
 
     def __str__(self) -> str:
         if not hasattr(self, "modes_"):
@@ -468,22 +469,6 @@ class ModalModel(Estimator):
                     why += f"; {lda_test(rule.fn_lda, names)} says no"
             lines.append(f"  {pos} vs {neg} -> {self._label(winner)}: {why}")
         return "\n".join(lines)
-
-    # -- files ---------------------------------------------------------------------
-
-    def save(self, path: str | os.PathLike, *, save_training: bool = True) -> None:
-        """Write the model to `path` as JSON (`modal.modelfile`), atomically; with
-        `save_training` its training rows too, so that the loaded model can learn on."""
-        from modal.modelfile import save_model
-
-        save_model(self, path, save_training)
-
-    @classmethod
-    def load(cls, path: str | os.PathLike) -> ModalModel:
-        """Read a model written by `save`; ModalError if the file is missing or damaged."""
-        from modal.modelfile import load_model
-
-        return load_model(path)
 
     # -- input ---------------------------------------------------------------------
 
@@ -683,23 +668,12 @@ def _columns(spec, layout, names: list[str], what: str) -> list[int]:
     return cols
 
 
-def _short(label: str, focus: str) -> str:
-    """`ball.vx` -> `vx` for the modeled object; other objects keep their prefix."""
-    return label[len(focus) + 1:] if label.startswith(focus + ".") else label
-
-
 def _few(names: Sequence[str]) -> str:
     shown = ", ".join(names[:8])
     return shown + (f" and {len(names) - 8} more" if len(names) > 8 else "")
 
 
-def mode_from_dict(data: dict, feature_names: Sequence[str], target_name: str) -> Mode:
-    """A `Mode` rebuilt from a model file (its members are not kept: an empty array)."""
-    coef = np.asarray(data["coef"], dtype=np.float64)
-    if coef.shape != (len(feature_names),):
-        raise ValueError(f"a mode has {coef.size} coefficients for {len(feature_names)} features")
-    coef.flags.writeable = False
-    members = np.zeros(0, dtype=np.int64)
-    members.flags.writeable = False
-    return Mode(coef, float(data["intercept"]), tuple(int(c) for c in data["columns"]), members,
-                tuple(feature_names), target_name)
+def load_model(path: str | os.PathLike) -> ModalModel:
+    """`ModalModel.load(path)`: read a model file; ModalError if it is missing, not JSON
+    or not a model."""
+    return ModalModel.load(path)

@@ -1,5 +1,8 @@
 """The `ModalModel` file: one JSON document, versioned, written atomically.
 
+`ModelFile` is the base class that gives `ModalModel` its `save`, `load`,
+`to_dict` and `from_dict`; this module knows the format, `modal.model` the model.
+
 Format `modal.ModalModel/1` (UTF-8 JSON object)::
 
     {
@@ -38,63 +41,176 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 
 import numpy as np
 
+from modal.equations import Mode, short_label
 from modal.errors import ModalError
 
 FORMAT = "modal.ModalModel/1"
 
 
-def model_to_dict(model, training: bool = True) -> dict:
-    """The document of a fitted model (see the module docstring); with `training`, the
-    training rows too, so that the loaded model can `partial_fit`."""
-    model._check_fitted()
-    layout = model.layout_
-    return {
-        "format": FORMAT,
-        "params": model.get_params(),
-        "layout": None if layout is None else layout.to_dict(),
-        "feature_names": list(model.feature_names_),
-        "target_column": int(model.target_column_),
-        "feature_columns": [int(c) for c in model.feature_columns_],
-        "lda_columns": [int(c) for c in model.lda_columns_],
-        "n_examples": int(model.n_examples_),
-        "n_noise": int((model.labels_ < 0).sum()),
-        "modes": [
-            {
-                "coef": mode.coef_.tolist(),
-                "intercept": float(mode.intercept_),
-                "columns": list(mode.columns_),
-                "size": int(size),
-            }
-            for mode, size in zip(model.modes_, model.mode_sizes_, strict=True)
-        ],
-        "classifier": None if model.classifier_ is None else model.classifier_.to_dict(),
-        "training": training_to_dict(model) if training else None,
-    }
+class ModelFile:
+    """A ModalModel's file methods (see the module docstring for the format)."""
+
+    def save(self, path: str | os.PathLike, *, save_training: bool = True) -> None:
+        """Write the model to `path` as JSON (`modal.modelfile`), atomically; with
+        `save_training` its training rows too, so that the loaded model can learn on."""
+        from foilkit.fileio import atomic_write
+
+        text = json.dumps(self.to_dict(save_training), indent=1, allow_nan=False)
+        atomic_write(path, text + "\n", error=ModalError, what="model file")
+
+    @classmethod
+    def load(cls, path: str | os.PathLike):
+        """Read a model written by `save`; ModalError if the file is missing or damaged."""
+        from foilkit.fileio import read_text
+
+        source = os.fspath(path)
+        text = read_text(path, error=ModalError, what="model file")
+        try:
+            doc = json.loads(text)
+        except RecursionError:
+            raise ModalError(f"{source}: not a model file (JSON nested too deep)") from None
+        except json.JSONDecodeError as err:
+            raise ModalError(
+                f"{source}: not a complete model file (JSON error at line {err.lineno}, "
+                f"column {err.colno}: {err.msg})"
+            ) from None
+        return cls.from_dict(doc, source)
+
+    def to_dict(self, training: bool = True) -> dict:
+        """The document of a fitted model (see `modal.modelfile`); with `training`, the
+        training rows too, so that the loaded model can `partial_fit`."""
+        self._check_fitted()
+        layout = self.layout_
+        return {
+            "format": FORMAT,
+            "params": self.get_params(),
+            "layout": None if layout is None else layout.to_dict(),
+            "feature_names": list(self.feature_names_),
+            "target_column": int(self.target_column_),
+            "feature_columns": [int(c) for c in self.feature_columns_],
+            "lda_columns": [int(c) for c in self.lda_columns_],
+            "n_examples": int(self.n_examples_),
+            "n_noise": int((self.labels_ < 0).sum()),
+            "modes": [
+                {
+                    "coef": mode.coef_.tolist(),
+                    "intercept": float(mode.intercept_),
+                    "columns": list(mode.columns_),
+                    "size": int(size),
+                }
+                for mode, size in zip(self.modes_, self.mode_sizes_, strict=True)
+            ],
+            "classifier": None if self.classifier_ is None else self.classifier_.to_dict(),
+            "training": self._training_dict() if training else None,
+        }
+
+    @classmethod
+    def from_dict(cls, doc: object, source: str = "<model>"):
+        """Rebuild a model from its document; ModalError saying what is wrong."""
+        if not isinstance(doc, dict):
+            raise ModalError(f"{source}: not a model file (a JSON object is expected)")
+        if doc.get("format") != FORMAT:
+            raise ModalError(
+                f"{source}: not a model file of this version (format {doc.get('format')!r}, "
+                f"expected {FORMAT!r})"
+            )
+        bad = _non_finite(doc)
+        if bad is not None:
+            raise ModalError(f"{source}: damaged model file: {bad} is not a finite number")
+        try:
+            model = cls(**doc["params"])
+            model._restore(doc)
+        except ModalError as err:
+            raise ModalError(f"{source}: damaged model file: {err}") from None
+        except (KeyError, TypeError, ValueError, AttributeError) as err:
+            raise ModalError(f"{source}: damaged model file ({type(err).__name__}: {err})"
+                             ) from None
+        except Exception as err:
+            # Layout and spatial errors say what they found; keep the file name in front.
+            raise ModalError(f"{source}: damaged model file ({err})") from None
+        return model
+
+    def _restore(self, doc: dict) -> None:
+        """The fitted state of a document, on a model made from its parameters."""
+        from modal.classifier import ModeClassifier
+
+        self._check_params()
+        if doc["layout"] is None:
+            self.layout_ = None
+        else:
+            from spatial import Layout
+
+            self.layout_ = Layout.from_dict(doc["layout"])
+        names = [str(n) for n in doc["feature_names"]]
+        if self.layout_ is not None and names != list(self.layout_.labels):
+            raise ValueError("feature_names do not match the layout")
+        self.feature_names_ = names
+        self.n_features_in_ = len(names)
+        self.target_column_ = _column(doc["target_column"], len(names))
+        self.feature_columns_ = [_column(c, len(names)) for c in doc["feature_columns"]]
+        self.lda_columns_ = [_column(c, len(names)) for c in doc["lda_columns"]]
+        focus = self.focus
+        short = [short_label(names[j], focus) for j in self.feature_columns_]
+        target_name = f"{short_label(self.target, focus)}'"
+        self.modes_ = tuple(mode_from_dict(m, short, target_name) for m in doc["modes"])
+        self.mode_sizes_ = np.array([int(m["size"]) for m in doc["modes"]], dtype=np.int64)
+        self.n_examples_ = int(doc["n_examples"])
+        n_noise = int(doc.get("n_noise", 0))
+        self.labels_ = np.full(n_noise, -1, dtype=np.int64)
+        clf = doc["classifier"]
+        self.classifier_ = None if clf is None else ModeClassifier.from_dict(clf)
+        if self.classifier_ is not None and self.classifier_.n_features_in_ != len(
+            self.lda_columns_
+        ):
+            raise ValueError("the classifier reads a different number of columns")
+        # Classes are mode numbers; one past the last mode is the noise class.
+        if self.classifier_ is not None and self.classifier_.classes_.max() > len(self.modes_):
+            raise ValueError(
+                f"classifier.classes {self.classifier_.classes_.tolist()} name modes the "
+                f"file does not have ({len(self.modes_)} modes)"
+            )
+        if doc.get("training") is not None:
+            self._training = training_from_dict(doc["training"], len(names))
+            if len(self._training[1]) != self.n_examples_:
+                raise ValueError("the training rows are not the model's examples")
+        self._loaded = True
+
+    def _training_dict(self) -> dict | None:
+        """The training rows a loaded model needs to learn on: the state columns its modes
+        and LDAs read, the targets, and each row's facts (distinct fact sets once)."""
+        if getattr(self, "_training", None) is not None:
+            X, y, facts = self._training
+        elif getattr(self, "_X", None):
+            X, y, facts = np.vstack(self._X), np.concatenate(self._y), self._facts
+        else:
+            return None
+        from modal.classifier import FactPatterns
+
+        patterns = FactPatterns(facts)
+        columns = sorted({*self.feature_columns_, *self.lda_columns_, self.target_column_})
+        return {
+            "columns": columns,
+            "X": _pack(np.ascontiguousarray(X[:, columns], dtype="<f8")),
+            "y": _pack(np.asarray(y, dtype="<f8")),
+            "patterns": [[[pred, list(args)] for pred, args in p] for p in patterns.patterns],
+            "fact_rows": _pack(patterns.row.astype("<i4")),
+        }
 
 
-def training_to_dict(model) -> dict | None:
-    """The training rows a loaded model needs to learn on: the state columns its modes
-    and LDAs read, the targets, and each row's facts (distinct fact sets once)."""
-    if getattr(model, "_training", None) is not None:
-        X, y, facts = model._training
-    elif getattr(model, "_X", None):
-        X, y, facts = np.vstack(model._X), np.concatenate(model._y), model._facts
-    else:
-        return None
-    from modal.classifier import FactPatterns
-
-    patterns = FactPatterns(facts)
-    columns = sorted({*model.feature_columns_, *model.lda_columns_, model.target_column_})
-    return {
-        "columns": columns,
-        "X": _pack(np.ascontiguousarray(X[:, columns], dtype="<f8")),
-        "y": _pack(np.asarray(y, dtype="<f8")),
-        "patterns": [[[pred, list(args)] for pred, args in p] for p in patterns.patterns],
-        "fact_rows": _pack(patterns.row.astype("<i4")),
-    }
+def mode_from_dict(data: dict, feature_names: Sequence[str], target_name: str) -> Mode:
+    """A `Mode` rebuilt from a model file (its members are not kept: an empty array)."""
+    coef = np.asarray(data["coef"], dtype=np.float64)
+    if coef.shape != (len(feature_names),):
+        raise ValueError(f"a mode has {coef.size} coefficients for {len(feature_names)} features")
+    coef.flags.writeable = False
+    members = np.zeros(0, dtype=np.int64)
+    members.flags.writeable = False
+    return Mode(coef, float(data["intercept"]), tuple(int(c) for c in data["columns"]), members,
+                tuple(feature_names), target_name)
 
 
 def training_from_dict(doc: dict, d: int) -> tuple:
@@ -125,73 +241,6 @@ def _unpack(text: str, dtype: str) -> np.ndarray:
     return np.frombuffer(base64.b64decode(text.encode("ascii"), validate=True), dtype=dtype)
 
 
-def model_from_dict(doc: object, source: str = "<model>"):
-    """Rebuild a model from its document; ModalError saying what is wrong."""
-    from modal.classifier import ModeClassifier
-    from modal.model import ModalModel, _short, mode_from_dict
-
-    if not isinstance(doc, dict):
-        raise ModalError(f"{source}: not a model file (a JSON object is expected)")
-    if doc.get("format") != FORMAT:
-        raise ModalError(
-            f"{source}: not a model file of this version (format {doc.get('format')!r}, "
-            f"expected {FORMAT!r})"
-        )
-    bad = _non_finite(doc)
-    if bad is not None:
-        raise ModalError(f"{source}: damaged model file: {bad} is not a finite number")
-    try:
-        model = ModalModel(**doc["params"])
-        model._check_params()
-        if doc["layout"] is None:
-            model.layout_ = None
-        else:
-            from spatial import Layout
-
-            model.layout_ = Layout.from_dict(doc["layout"])
-        names = [str(n) for n in doc["feature_names"]]
-        if model.layout_ is not None and names != list(model.layout_.labels):
-            raise ValueError("feature_names do not match the layout")
-        model.feature_names_ = names
-        model.n_features_in_ = len(names)
-        model.target_column_ = _column(doc["target_column"], len(names))
-        model.feature_columns_ = [_column(c, len(names)) for c in doc["feature_columns"]]
-        model.lda_columns_ = [_column(c, len(names)) for c in doc["lda_columns"]]
-        focus = model.focus
-        short = [_short(names[j], focus) for j in model.feature_columns_]
-        target_name = f"{_short(model.target, focus)}'"
-        model.modes_ = tuple(mode_from_dict(m, short, target_name) for m in doc["modes"])
-        model.mode_sizes_ = np.array([int(m["size"]) for m in doc["modes"]], dtype=np.int64)
-        model.n_examples_ = int(doc["n_examples"])
-        n_noise = int(doc.get("n_noise", 0))
-        model.labels_ = np.full(n_noise, -1, dtype=np.int64)
-        clf = doc["classifier"]
-        model.classifier_ = None if clf is None else ModeClassifier.from_dict(clf)
-        if model.classifier_ is not None and model.classifier_.n_features_in_ != len(
-            model.lda_columns_
-        ):
-            raise ValueError("the classifier reads a different number of columns")
-        # Classes are mode numbers; one past the last mode is the noise class.
-        if model.classifier_ is not None and model.classifier_.classes_.max() > len(model.modes_):
-            raise ValueError(
-                f"classifier.classes {model.classifier_.classes_.tolist()} name modes the "
-                f"file does not have ({len(model.modes_)} modes)"
-            )
-        if doc.get("training") is not None:
-            model._training = training_from_dict(doc["training"], len(names))
-            if len(model._training[1]) != model.n_examples_:
-                raise ValueError("the training rows are not the model's examples")
-    except ModalError as err:
-        raise ModalError(f"{source}: damaged model file: {err}") from None
-    except (KeyError, TypeError, ValueError, AttributeError) as err:
-        raise ModalError(f"{source}: damaged model file ({type(err).__name__}: {err})") from None
-    except Exception as err:
-        # Layout and spatial errors say what they found; keep the file name in front.
-        raise ModalError(f"{source}: damaged model file ({err})") from None
-    model._loaded = True
-    return model
-
-
 def _non_finite(doc: object, where: str = "") -> str | None:
     """The path (`modes[0].intercept`) of the first NaN or infinity in `doc`, if any.
 
@@ -216,29 +265,3 @@ def _column(value: object, d: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < d:
         raise ValueError(f"column {value!r} is not one of the {d} state columns")
     return value
-
-
-def save_model(model, path: str | os.PathLike, training: bool = True) -> None:
-    """Write `model` to `path` atomically: the old file survives any failure."""
-    from foilkit.fileio import atomic_write
-
-    text = json.dumps(model_to_dict(model, training), indent=1, allow_nan=False)
-    atomic_write(path, text + "\n", error=ModalError, what="model file")
-
-
-def load_model(path: str | os.PathLike):
-    """Read a model file; ModalError if it is missing, not JSON or not a model."""
-    from foilkit.fileio import read_text
-
-    source = os.fspath(path)
-    text = read_text(path, error=ModalError, what="model file")
-    try:
-        doc = json.loads(text)
-    except RecursionError:
-        raise ModalError(f"{source}: not a model file (JSON nested too deep)") from None
-    except json.JSONDecodeError as err:
-        raise ModalError(
-            f"{source}: not a complete model file (JSON error at line {err.lineno}, "
-            f"column {err.colno}: {err.msg})"
-        ) from None
-    return model_from_dict(doc, source)

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from functools import lru_cache
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 import shapely
@@ -25,11 +25,19 @@ import shapely
 from .errors import SceneError
 from .layout import Layout, Shape, check_contact_eps
 
-if TYPE_CHECKING:
-    from .scene import SceneObject
-
 ELLIPSE_VERTICES = 64
 """Vertices of the polygon that stands in for a circle scaled unequally (an ellipse)."""
+
+
+class Placeable(Protocol):
+    """What placing reads of an object (a `SceneObject` or a pose): shape, pose, scale."""
+
+    shape: Shape
+    x: float
+    y: float
+    rotation: float
+    sx: float
+    sy: float
 
 
 class PlacedScene:
@@ -50,7 +58,7 @@ class PlacedScene:
                  "_geoms")
 
     def __init__(
-        self, objects: Sequence[SceneObject | _Pose], contact_eps: float | None
+        self, objects: Sequence[Placeable], contact_eps: float | None
     ) -> None:
         n = len(objects)
         radius = self.radius = [0.0] * n
@@ -257,7 +265,7 @@ class _Pose(NamedTuple):
     sy: float
 
 
-def _place(obj: SceneObject | _Pose) -> tuple[list[float], list[float]]:
+def _place(obj: Placeable) -> tuple[list[float], list[float]]:
     """The placed vertices of a polygon (or ellipse) object, as x and y lists."""
     shape = obj.shape
     local = shape.vertices if shape.radius is None else _ellipse_vertices(shape.radius)

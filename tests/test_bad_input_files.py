@@ -128,13 +128,13 @@ def _no_space(fd):
 
 
 def test_a_failed_theory_or_foil6_save_keeps_the_old_file(tmp_path, monkeypatch):
-    from foilkit import TaskError
-    from foilkit.foil6 import read_foil6, write_foil6
+    from foilkit import Task, TaskError
+    from foilkit.foil6_writer import write_foil6
 
     theory, d_file = tmp_path / "t.pl", tmp_path / "t.d"
     theory.write_text("old theory")
     d_file.write_text("old foil6")
-    tasks = read_foil6(_member_file(tmp_path))
+    tasks = Task.from_foil6(_member_file(tmp_path))
     monkeypatch.setattr(os, "fsync", _no_space)
     with pytest.raises(FileError, match=r"t.pl: No space left"):
         Theory([parse_clause("p(X) :- q(X).")], "p", 1).save(theory)

@@ -4,8 +4,9 @@ import pytest
 
 from foilkit import TaskError
 from foilkit.facts import FactBase
-from foilkit.foil6 import format_foil6, parse_foil6, split_unescaped, write_foil6
-from foilkit.task import Task
+from foilkit.foil6 import split_unescaped
+from foilkit.foil6_writer import format_foil6, write_foil6
+from foilkit.task import Task, parse_foil6
 from foilkit.terms import Atom, Const
 
 LISTS = """\

@@ -94,7 +94,7 @@ def test_a_join_past_max_rows_raises():
 def test_fixpoint_too_costly_to_evaluate_raises_instead_of_exhausting_memory(monkeypatch):
     from foilkit import theory
 
-    monkeypatch.setattr(theory, "_CALL_LIMIT", 1_000)
+    monkeypatch.setattr(theory, "CALL_LIMIT", 1_000)
     bk, nodes = random_graph(1, nodes=30, edges=200)
     # `path(A,C)` with C unbound joins every pair: past the (lowered) limit.
     program = parse_program(

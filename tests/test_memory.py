@@ -15,8 +15,8 @@ from foilkit.candidates import (
     _allowed_combos,
     relation_candidates,
 )
-from foilkit.foil6 import parse_foil6
 from foilkit.problem import Signature, build_problem
+from foilkit.task import parse_foil6
 
 
 def _wide_task(arity: int) -> str:

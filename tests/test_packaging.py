@@ -30,10 +30,11 @@ sys.meta_path.insert(0, Block())
 
 def test_core_imports_and_learns_without_the_extras(tmp_path):
     code = BLOCK + """
+import importlib
 import foilkit
 from foilkit.cli import build_parser
 task = foilkit.Task.from_directory(
-    __import__("foilkit.commands.examples").commands.examples.find_example("grandparent").resource
+    importlib.import_module("foilkit.commands.examples").find_example("grandparent").resource
     / "train")
 print(foilkit.FOIL(progress=True).fit(task).theory_)
 build_parser()

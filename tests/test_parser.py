@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 
 from foilkit import FactBase, ParseError
 from foilkit.errors import FileError
-from foilkit.parser import parse_atom, parse_clause, parse_program, parse_term, read_facts
+from foilkit.factfiles import read_facts
+from foilkit.parser import parse_atom, parse_clause, parse_program, parse_term
 from foilkit.terms import Atom, Clause, Compound, Const, Directive, ListTerm, Literal, Program, Var
 
 X, Y, Z = Var("X"), Var("Y"), Var("Z")
@@ -303,7 +304,7 @@ def test_read_facts_binary_file_is_a_file_error(tmp_path, data):
 def test_read_facts_streams_blocks_with_true_line_numbers(tmp_path, monkeypatch):
     import foilkit.parser as parser_module
 
-    monkeypatch.setattr(parser_module, "_BLOCK", 64)
+    monkeypatch.setattr(parser_module, "BLOCK", 64)
     path = tmp_path / "big.pl"
     path.write_text("\ufeff" + "e(a,b).\n" * 40 + "e(a b).\n", encoding="utf-8")
     with pytest.raises(ParseError, match=r"big.pl:41:"):
@@ -433,7 +434,7 @@ e(e,f).
 def test_block_boundaries_anywhere(monkeypatch, block):
     from foilkit import parser
 
-    monkeypatch.setattr(parser, "_BLOCK", block)
+    monkeypatch.setattr(parser, "BLOCK", block)
     expected = lark_only(TRICKY)
     assert parse_program(TRICKY) == expected
     fb = FactBase()

@@ -213,7 +213,7 @@ def run(args: argparse.Namespace) -> int:
             n = sum(map(len, chunks(key))) if query is not None else result.count(*key)
             print(n if query is not None else f"{key[0]}/{key[1]} {n}")
         return 0
-    values = result.symbols._values
+    values = result.symbols.values_by_id
     if args.json:
         out = {
             f"{name}/{arity}": [

@@ -33,13 +33,14 @@ from .candidates import without_literal
 from .errors import FoilkitError, TaskError
 from .estimator import Estimator
 from .grow import Clause, Grower
+from .keysets import row_keys
 from .problem import Problem, build_problem
 from .pruning import prune_theory
 from .recursion import Measure, calls_target, measure_after
 from .safe_clauses import bind_head_variables
 from .search import beam_clause
 from .task import Task
-from .theory import Theory, clause_from_lits, derive, row_keys
+from .theory import Theory, clause_from_lits, derive
 from .trace import Trace
 
 # Literals per clause of the beam search when the task sets no max_body.

@@ -300,6 +300,30 @@ _PREFIX_BITS = 31
 _KEY_BITS = 62
 
 
+def row_keys(rows: np.ndarray) -> np.ndarray:
+    """One comparable key per row (a void view of its bytes), for `np.isin` and
+    `np.unique`: any ids, any width, not ordered like the rows."""
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    return rows.view(np.dtype((np.void, 8 * rows.shape[1]))).ravel()
+
+
+def radix_keys(rows: np.ndarray, radix: int) -> np.ndarray:
+    """One sortable key per row of ids below `radix`: the mixed-radix int64 of the
+    row (first column highest) when radix**width fits, else `row_keys`.
+
+        >>> radix_keys(np.array([[1, 2], [0, 3]]), 10).tolist()
+        [12, 3]
+    """
+    rows = np.asarray(rows, dtype=np.int64)
+    if rows.shape[1] and radix ** rows.shape[1] < (1 << 62):
+        keys = rows[:, 0].copy()
+        for c in range(1, rows.shape[1]):
+            keys *= radix
+            keys += rows[:, c]
+        return keys
+    return row_keys(rows)
+
+
 class RowCodec:
     """One int64 key per row of ids below `radix`, equal keys for equal rows.
 

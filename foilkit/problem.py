@@ -15,6 +15,7 @@ import numpy as np
 from .bindings import Store
 from .errors import TaskError
 from .facts import FactBase, unique_values
+from .keysets import row_keys
 
 Key = tuple[str, int]
 EXAMPLE = "$example"
@@ -278,11 +279,11 @@ def closed_world_negatives(
     """Every tuple over the head's type domains that is not positive, sampled to `limit`."""
     sizes = [len(d) for d in domains]
     total = int(np.prod(sizes, dtype=np.float64)) if sizes else 1
-    pos_codes = _codes(pos)
+    pos_codes = row_keys(pos)
     if total <= max(limit, 1) * 2:
         grids = np.meshgrid(*domains, indexing="ij")
         every = np.stack([g.ravel() for g in grids], axis=1).astype(np.int64)
-        keep = ~np.isin(_codes(every), pos_codes)
+        keep = ~np.isin(row_keys(every), pos_codes)
         out = every[keep]
         if len(out) > limit:
             rng = np.random.default_rng(seed)
@@ -292,13 +293,7 @@ def closed_world_negatives(
     found = np.empty((0, len(domains)), dtype=np.int64)
     while len(found) < limit:
         draw = np.stack([d[rng.integers(0, len(d), size=2 * limit)] for d in domains], axis=1)
-        found = np.concatenate([found, draw[~np.isin(_codes(draw), pos_codes)]])
-        _, first = np.unique(_codes(found), return_index=True)
+        found = np.concatenate([found, draw[~np.isin(row_keys(draw), pos_codes)]])
+        _, first = np.unique(row_keys(found), return_index=True)
         found = found[np.sort(first)]
     return found[:limit]
-
-
-def _codes(rows: np.ndarray) -> np.ndarray:
-    """One opaque comparable key per row (a void view of its bytes)."""
-    rows = np.ascontiguousarray(rows, dtype=np.int64)
-    return rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()

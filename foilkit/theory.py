@@ -27,6 +27,7 @@ from .errors import FoilkitError, TaskError
 from .facts import FactBase, unique_rows, unique_values
 from .fastfacts import unquote
 from .fileio import atomic_write, read_text
+from .keysets import radix_keys, row_keys
 from .terms import (
     COMPARISONS,
     Atom,
@@ -540,9 +541,9 @@ def least_model(
     # below, which never change, are kept across rounds); `seen` holds their keys
     # sorted, for membership.
     queries = _unique_rows(np.concatenate([queries, base]))
-    arrival = _keys(queries, radix)
+    arrival = radix_keys(queries, radix)
     seen = np.sort(arrival)
-    proved = np.isin(arrival, _keys(base, radix))
+    proved = np.isin(arrival, radix_keys(base, radix))
     prefixes = [_Prefix(plan, key) for plan in plans]
     for prefix in prefixes:
         prefix.add(store, queries[~proved], np.flatnonzero(~proved))
@@ -577,7 +578,7 @@ def least_model(
                 grew = True
         new = _unique_rows(np.concatenate(calls)) if calls else queries[:0]
         if len(new):
-            new_keys = _keys(new, radix)
+            new_keys = radix_keys(new, radix)
             fresh = ~_sorted_member(new_keys, seen)
             if fresh.any():
                 grew = True
@@ -640,17 +641,6 @@ class _Prefix:
             )
 
 
-def _keys(rows: np.ndarray, radix: int) -> np.ndarray:
-    """One sortable key per row: a mixed-radix integer when it fits, else the row bytes."""
-    rows = np.asarray(rows, dtype=np.int64)
-    if rows.shape[1] and radix ** rows.shape[1] < (1 << 62):
-        keys = np.zeros(len(rows), dtype=np.int64)
-        for c in range(rows.shape[1]):
-            keys = keys * radix + rows[:, c]
-        return keys
-    return row_keys(rows)
-
-
 def _sorted_member(keys: np.ndarray, sorted_keys: np.ndarray) -> np.ndarray:
     """`np.isin(keys, sorted_keys)` for sorted integer keys, by binary search."""
     if sorted_keys.dtype.kind != "i" or not len(sorted_keys):
@@ -678,12 +668,6 @@ def confusion(covered: np.ndarray, is_pos: np.ndarray) -> dict:
     }
 
 
-def row_keys(rows: np.ndarray) -> np.ndarray:
-    """One comparable key per row (a void view of its bytes), for `np.isin`."""
-    rows = np.ascontiguousarray(rows, dtype=np.int64)
-    return rows.view(np.dtype((np.void, 8 * rows.shape[1]))).ravel()
-
-
 # Key spaces (radix ** width) small enough to deduplicate rows through a flag per key.
 _FLAGS_LIMIT = 1 << 22
 
@@ -698,10 +682,7 @@ def _unique_rows(rows: np.ndarray) -> np.ndarray:
     radix = int(rows.max()) + 1
     if radix**width > _FLAGS_LIMIT or len(rows) * 4 < radix**width:
         return unique_rows(rows)
-    keys = rows[:, 0].copy()
-    for c in range(1, width):
-        keys *= radix
-        keys += rows[:, c]
+    keys = radix_keys(rows, radix)
     flags = np.zeros(radix**width, dtype=bool)
     flags[keys] = True
     keys = np.flatnonzero(flags)
@@ -746,7 +727,7 @@ def _call_tuples(
             f"argument(s) over {len(domain)} constants for {len(base)} calls: too many to "
             "evaluate; bind them by an earlier literal"
         )
-    keys = _keys(base, radix)
+    keys = radix_keys(base, radix)
     done = expanded.get(where)
     if done is not None:
         fresh = ~_sorted_member(keys, done)

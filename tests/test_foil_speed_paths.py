@@ -17,7 +17,8 @@ import pytest
 from foilkit import FoilkitError, evaluate, parse_program
 from foilkit.bindings import Lit, Store, Table, extend, extension_counts
 from foilkit.facts import FactBase
-from foilkit.theory import _compile, least_model, row_keys
+from foilkit.keysets import row_keys
+from foilkit.theory import _compile, least_model
 from tests.shared_data import DATA
 
 PROGRAMS = [

@@ -16,7 +16,8 @@ import pytest
 
 from foilkit.bindings import Lit, Store
 from foilkit.facts import FactBase
-from foilkit.theory import _project_existentials, derive, least_model, proves, row_keys
+from foilkit.keysets import row_keys
+from foilkit.theory import _project_existentials, derive, least_model, proves
 
 KEY = ("t", 2)
 

@@ -534,6 +534,11 @@ class FactStream:
             raise SceneError(f"a FactStream takes a (scenes, {self.layout.size}) array, not "
                              f"{arr.shape}")
         arr = self.layout.check_states(arr)
+        if len(arr) <= _FEW_STEPS:
+            # As in block_facts: a scene or two cost less one by one than as a block.
+            return [_scene_facts(PlacedScene.from_state(row, self.layout, self.contact_eps),
+                                 self.layout.names, self.layout.types, self._index, self.k,
+                                 self.predicates) for row in arr]
         fixed = arr[:, self._fixed]
         if self._base is None or len(arr) != self._base.steps or not np.array_equal(
                 fixed, self._values):

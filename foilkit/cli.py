@@ -78,6 +78,13 @@ def _subparser(parser: argparse.ArgumentParser, name: str | None):
 _ADVICE = ": install foilkit in a virtual environment of its own"
 # The extra that a subcommand's package needs.
 _EXTRAS = {"spatial": "spatial", "modal": "modal"}
+# The extra that installs each package a command may import (pyproject.toml's extras).
+_MODULE_EXTRAS = {
+    "shapely": "spatial", "networkx": "spatial", "tqdm": "spatial", "scipy": "modal",
+    "pymunk": "physics", "sklearn": "ml", "matplotlib": "plot", "pyarrow": "tables",
+    "pandas": "tables", "polars": "tables", "duckdb": "tables", "joblib": "parallel",
+    "dask": "dask", "distributed": "dask", "ray": "ray",
+}
 
 
 def unavailable(ep, err: Exception) -> tuple[str, str]:
@@ -156,6 +163,15 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except ModuleNotFoundError as err:
+        # A command whose extra is not installed gets as far as its first heavy import.
+        package = (err.name or "").split(".")[0]
+        extra = _MODULE_EXTRAS.get(package)
+        if extra is None:
+            raise
+        print(f"foilkit {args.command}: needs {package}, which the [{extra}] extra installs: "
+              f"pip install 'foilkit[{extra}]'", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

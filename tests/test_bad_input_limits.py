@@ -8,6 +8,7 @@ Handled here:
   it stops within 2 s, ends its workers, prints one line, exits 130 and leaves no output.
 """
 
+import importlib.util
 import os
 import signal
 import subprocess
@@ -110,6 +111,10 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
+@pytest.mark.skipif(
+    any(importlib.util.find_spec(m) is None for m in ("shapely", "scipy", "pymunk", "sklearn")),
+    reason="foilkit reproduce needs the modal, physics and ml extras",
+)
 @pytest.mark.parametrize("to_group", [False, True], ids=["main-process", "process-group"])
 def test_ctrl_c_during_reproduce_stops_at_once(tmp_path, to_group):
     out = tmp_path / "run"

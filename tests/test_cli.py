@@ -3,6 +3,8 @@
 import subprocess
 import sys
 
+import pytest
+
 from foilkit.cli import main
 
 
@@ -65,3 +67,16 @@ def test_import_foilkit_loads_numpy_only_when_asked():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.split() == ["False", "True", "1", "SymbolTable"]
+
+
+@pytest.mark.parametrize("missing, extra", [("shapely", "spatial"), ("scipy", "modal")])
+def test_a_command_without_its_extra_is_one_line(tmp_path, missing, extra):
+    # As in a venv with foilkit's core alone: the import of the extra's package fails.
+    out = str(tmp_path / "run")
+    code = (f"import sys; sys.modules[{missing!r}] = None; from foilkit.cli import main; "
+            f"sys.exit(main(['reproduce', '--quick', '--quiet', '--out', {out!r}]))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert proc.stderr.startswith(f"foilkit reproduce: needs {missing}, which the [{extra}] extra "
+                                  f"installs: pip install 'foilkit[{extra}]'")
+    assert "Traceback" not in proc.stderr

@@ -72,7 +72,8 @@ class FOIL(Estimator):
     greedy clause still covers negatives); `prune`; `prune_split` > 0 holds out
     that fraction of the examples to prune literals on (as the modal layer
     does, 0.25) and drops clauses whose false-positive rate there exceeds
-    `max_fp_rate`; `time_limit` seconds; `progress` bar on a terminal;
+    `max_fp_rate`; `time_limit` seconds (for a recursive target, the pass
+    without recursion gets half); `progress` bar on a terminal;
     `verbose` 1 or 2 reports the learner's steps on standard error
     (`foilkit.trace`).
 
@@ -268,7 +269,8 @@ class Covering:
         self.problem = problem
         self.trace = Trace(self.verbose, problem)
         self._deadline = None if self.time_limit is None else start + self.time_limit
-        self.timed_out_ = False
+        self.timed_out_ = self._pass_cut = False
+        self._pass_deadline = None
         hidden = 1 if problem.hidden else 0
         self.negation = ("bound" if problem.hidden else True) if self.negation == "auto" \
             else self.negation
@@ -285,6 +287,7 @@ class Covering:
         max_clauses = self.max_clauses or task.max_clauses or len(problem.examples)
         grow, test = self._split(problem)
         clauses = self._learn(problem, grow, test, max_clauses)
+        self.timed_out_ = self.timed_out_ or self._pass_cut
         # Every head variable bound by a positive literal: the theory runs as a program.
         bodies = [bind_head_variables(problem, c.body, problem.examples[grow]) for c in clauses]
         return Theory(
@@ -320,7 +323,12 @@ class Covering:
             problem, signatures=[s for s in problem.signatures if s.key != problem.target]
         )
         self.trace.pass_("without recursion")
+        # Under a time limit the flat pass gets half of it: else a target whose flat clauses
+        # go on and on (reachability: one clause per path length) leaves no time for the
+        # recursive pass, which finds its two clauses at once.
+        self._share_time(0.5)
         flat = self._cover_and_prune(flat_problem, grow, test, max_clauses)
+        self._share_time(None)
         if self.out_of_time():
             return flat
         best = (self._theory_cost(problem, flat, grow), flat)
@@ -338,7 +346,9 @@ class Covering:
                 f"({len(known)} tuples)"
                 if known is completion else f"recursive, calls look up the {len(known)} positives"
             )
+            self._share_time(0.5 if known is not lookups[-1] else None)
             theory = self._cover_and_prune(problem, grow, test, max_clauses)
+            self._share_time(None)
             recursive = any(calls_target(c.body, problem.target) for c in theory)
             cost = self._theory_cost(problem, theory, grow)
             if _exact_first(cost) < _exact_first(best[0]):
@@ -531,9 +541,21 @@ class Covering:
             return True
         return (hits & ~problem.is_pos).sum() / hits.sum() <= self.max_fp_rate
 
+    def _share_time(self, share: float | None) -> None:
+        """Give the next pass `share` of the time left (None: all of it); a pass cut
+        short marks the result as timed out."""
+        self._pass_deadline = None
+        if share is not None and self._deadline is not None:
+            now = time.perf_counter()
+            self._pass_deadline = now + share * max(self._deadline - now, 0.0)
+
     def out_of_time(self) -> bool:
-        if self._deadline is not None and time.perf_counter() > self._deadline:
+        now = time.perf_counter()
+        if self._deadline is not None and now > self._deadline:
             self.timed_out_ = True
+        if self._pass_deadline is not None and now > self._pass_deadline:
+            self._pass_cut = True
+            return True
         return self.timed_out_
 
 

@@ -3,7 +3,8 @@
 Handled here:
 - `FOIL(time_limit=S)`: every phase checks the deadline (clause growing, clause pruning,
   theory pruning, the later recursive passes) and returns within 1.2 x S + 1 s with the best
-  theory so far and `timed_out_` true;
+  theory so far and `timed_out_` true; a recursive target's flat pass takes at most half
+  of the limit, so the recursive pass still runs;
 - Ctrl-C during `foilkit reproduce`, to the main process or to its whole process group:
   it stops within 2 s, ends its workers, prints one line, exits 130 and leaves no output.
 """
@@ -82,6 +83,30 @@ def test_the_deadline_stops_pruning_and_the_later_passes(monkeypatch):
     assert model.timed_out_
     assert len(covers) == 1, "the recursive passes ran after the deadline"
     assert pruned == covers and len(model.theory_) == covers[0]
+
+
+class _TickingClock:
+    """A clock that advances 1 ms at every reading: deadlines fall at the same step of
+    learning on any machine."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def perf_counter(self) -> float:
+        self.now += 0.001
+        return self.now
+
+
+def test_a_time_limit_leaves_the_recursive_pass_its_share(monkeypatch):
+    """Reachability's flat pass adds one clause per path length: given the whole time limit,
+    it used it all and `reach(A,B) :- edge(A,C), reach(C,B)` was never tried."""
+    task = dag_task(50, 0.1)
+    monkeypatch.setattr(foil_module, "time", _TickingClock())
+    model = FOIL(time_limit=0.04).fit(task)
+    assert model.timed_out_
+    assert {str(c) for c in model.theory_.clauses} & {
+        "reach(A,B) :- edge(A,C), reach(C,B).", "reach(A,B) :- edge(C,B), reach(A,C)."}
+    assert model.theory_.score(task)["accuracy"] == 1.0
 
 
 # -- Ctrl-C during reproduce ----------------------------------------------------------

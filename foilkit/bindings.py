@@ -212,7 +212,8 @@ def _encode_relation(cols: list[np.ndarray], radix: int, steps: list) -> np.ndar
 
 
 def _encode_table(cols: Sequence[np.ndarray], radix: int, steps: list) -> np.ndarray:
-    keys = np.asarray(cols[0], dtype=np.int64).copy()
+    # Every step below makes a new array: the first column is never written to.
+    keys = np.asarray(cols[0], dtype=np.int64)
     for col, uniq in zip(cols[1:], steps, strict=True):
         if uniq is not None:
             pos = np.searchsorted(uniq, keys)
@@ -370,6 +371,13 @@ def iter_batch_counts(
     probe = store.probe(key, bound, ())
     n = cols.shape[1]
     step = max(1, BATCH_CELLS // max(n, 1))
+    if len(bound) == 1:
+        # Each literal looks up one of the table's columns: look each column used up once.
+        used, where = np.unique(feeds[:, 0], return_inverse=True)
+        by_var = probe.count([cols[used]], store.radix)
+        for lo in range(0, len(feeds), step):
+            yield slice(lo, min(lo + step, len(feeds))), by_var[where[lo : lo + step]]
+        return
     for lo in range(0, len(feeds), step):
         part = feeds[lo : lo + step]
         if not bound:

@@ -205,9 +205,9 @@ def score_candidates(
                 if len(gains):
                     j = int(np.argmax(gains))
                     singles.append(Lit(op, (var,), const=short_cut(lows[j], highs[j])))
-    paired = _equality_stats(singles, cols, p0, n0, examples)
+    paired = _equality_stats(singles, cols, p0, n0, examples, problem.store.symbols)
     for lit in singles:
-        stats = paired.get((lit.pred, lit.args)) if lit.const is None else None
+        stats = paired.get((lit.pred, lit.args, type(lit.const), lit.const))
         if stats is None:
             counts = extension_counts(problem.store, table, lit)[None, :]
             p1, n1, t, _ = _stats(counts, pos_rows)
@@ -221,24 +221,43 @@ def score_candidates(
 
 
 def _equality_stats(singles: Sequence[Lit], cols: np.ndarray, p0: int, n0: int,
-                    examples: _Examples) -> dict:
-    """(gain, extensions, examples kept) of every `X = Y` and `X \\= Y` among `singles`,
-    from one comparison matrix over `cols` (positive bindings first): `\\=` is the
-    negation of `=`."""
+                    examples: _Examples, symbols) -> dict:
+    """(gain, extensions, examples kept) of every `X = Y`, `X \\= Y`, `X = c` and `X \\= c`
+    among `singles`, by (op, args, constant's type, constant), from comparison
+    matrices over `cols` (positive bindings first): `\\=` is the negation of `=`."""
+    # Keyed by the constant's type too: 1 and 1.0 are different symbols.
     pairs = list(dict.fromkeys(
-        lit.args for lit in singles
-        if lit.pred in ("=", "\\=") and lit.const is None and len(lit.args) == 2
+        (lit.args, type(lit.const), lit.const) for lit in singles
+        if lit.pred in ("=", "\\=") and len(lit.args) == (2 if lit.const is None else 1)
     ))
     out: dict[tuple, tuple[float, int, int, int]] = {}
     step = max(1, BATCH_CELLS // max(cols.shape[1], 1))
-    for lo in range(0, len(pairs), step):
-        part = np.array(pairs[lo : lo + step], dtype=np.int64)
-        equal = cols[part[:, 0]] == cols[part[:, 1]]
+
+    def record(chunk: list, equal: np.ndarray) -> None:
         for op, (p1, n1, t, _), hits in zip(("=", "\\="), _split_stats(equal, p0),
                                             (equal, ~equal), strict=True):
             gains = _gains(t, p1, n1, p0, n0).tolist()
             extensions = (p1 + n1).tolist()
             kept_pos, kept_neg = examples.kept(hits)
-            for j, args in enumerate(pairs[lo : lo + step]):
-                out[(op, args)] = (gains[j], extensions[j], int(kept_pos[j]), int(kept_neg[j]))
+            for j, (args, kind, const) in enumerate(chunk):
+                out[(op, args, kind, const)] = (gains[j], extensions[j], int(kept_pos[j]),
+                                                int(kept_neg[j]))
+
+    variables = [p for p in pairs if p[2] is None]
+    for lo in range(0, len(variables), step):
+        chunk = variables[lo : lo + step]
+        part = np.array([args for args, _, _ in chunk], dtype=np.int64)
+        record(chunk, cols[part[:, 0]] == cols[part[:, 1]])
+    constants = [p for p in pairs if p[2] is not None]
+    for lo in range(0, len(constants), step):
+        chunk = constants[lo : lo + step]
+        xs = np.array([args[0] for args, _, _ in chunk], dtype=np.int64)
+        # A constant never interned matches no value (ids are >= 0).
+        ids = np.array([_ident(symbols, const) for _, _, const in chunk], dtype=np.int64)
+        record(chunk, cols[xs] == ids[:, None])
     return out
+
+
+def _ident(symbols, value) -> int:
+    ident = symbols.lookup(value)
+    return -1 if ident is None else ident

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from bench.foil import SHARED_DATA, flip_labels, machine, table
 from foilkit import FOIL, Task
-from foilkit.task import read_tasks
+from foilkit.learning.task import read_tasks
 
 DEVELOPMENT = {"trains1", "zendo1", "iggp-rps-next-score", "qs44"}
 NOISE = 0.05

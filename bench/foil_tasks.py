@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from foilkit import Task
-from foilkit.facts import FactBase
+from foilkit.facts.factbase import FactBase
 
 
 def _sample(rng, items, k):

@@ -75,8 +75,8 @@ def child(path: str) -> None:
     import resource
 
     t0 = time.perf_counter()
-    from foilkit.factfiles import read_facts
-    from foilkit.parser import parse_program
+    from foilkit.facts.factfiles import read_facts
+    from foilkit.language.parser import parse_program
 
     t1 = time.perf_counter()
     if Path(path).name.startswith("program-"):

@@ -22,8 +22,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from foilkit.task import Task
-from foilkit.terms import Atom, Clause, Const, Literal, Var
+from foilkit.language.terms import Atom, Clause, Const, Literal, Var
+from foilkit.learning.task import Task
 
 CACHE = Path(os.environ.get("FOILKIT_PEERS", "~/.cache/foilkit-peers")).expanduser()
 #: Address space of every measured child: a runaway learner fails alone.

@@ -7,7 +7,7 @@ One run learns every task of the shared data (`ilp/*` with its test split,
 (`bench.foil_tasks`) with each system, as a child process measured whole
 (Python start included: user + system CPU seconds and peak RSS from wait4;
 every child capped at 6 GB of address space and `--timeout` wall seconds).
-FOIL 6 learns the same data written as a `.d` file (`foilkit.foil6_writer.write_foil6`;
+FOIL 6 learns the same data written as a `.d` file (`foilkit.learning.foil6_writer.write_foil6`;
 the FOIL 6 sample files as they are); it runs with its defaults, and with
 `-m 300000` when it stops at its tuple limit (the table says so). Every
 printed program is read back (FOIL 6's `not(p(A,_1))`, `A<>B`, `A<=0.5`
@@ -47,9 +47,9 @@ from bench.peer_systems import (
 )
 from bench.prolog_score import SWIPL, Score, examples_of, score, test_examples_of
 from foilkit.errors import FoilkitError
-from foilkit.foil6_writer import write_foil6
-from foilkit.parser import parse_program
-from foilkit.task import Task, read_tasks
+from foilkit.language.parser import parse_program
+from foilkit.learning.foil6_writer import write_foil6
+from foilkit.learning.task import Task, read_tasks
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data"

@@ -3,7 +3,7 @@
     python -m bench.prolog_bridge      # writes bench/results/prolog_bridge.md
 
 Compared on one machine in one run: foilkit's bridge (a persistent `swipl`
-child process, foilkit/prolog.py) and pyswip (SWI-Prolog embedded through
+child process, foilkit/datalog/prolog.py) and pyswip (SWI-Prolog embedded through
 ctypes), once a query per input and once all inputs in one `findall`. janus-swi
 is not measured: it needs SWI-Prolog 9.1 or later, and Debian 12 ships 9.0.4.
 Workloads: `succ(I, O)` for I in 0..9999, and `tail(L, T)` for lists of
@@ -28,7 +28,7 @@ BK = "tail([_|T],T).\n"
 
 
 def _inputs(kind: str):
-    from foilkit.terms import Const, ListTerm
+    from foilkit.language.terms import Const, ListTerm
 
     if kind == "succ":
         return [(i,) for i in range(N)]
@@ -41,7 +41,7 @@ def _child_cpu(pid: int) -> float:
 
 
 def run_child(kind: str) -> tuple[float, float, int]:
-    from foilkit.prolog import Prolog
+    from foilkit.datalog.prolog import Prolog
 
     rows = _inputs(kind)
     with Prolog() as engine:
@@ -68,7 +68,7 @@ def _pyswip():
 
 
 def _text(row) -> str:
-    from foilkit.prolog import value_text
+    from foilkit.datalog.prolog import value_text
 
     return value_text(row[0])
 

@@ -15,8 +15,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from foilkit.task import Task
-from foilkit.terms import Atom, Clause, Const, Literal, quote_atom
+from foilkit.language.terms import Atom, Clause, Const, Literal, quote_atom
+from foilkit.learning.task import Task
 
 SWIPL = shutil.which("swipl")
 #: CPU seconds one example may take; the whole scoring run gets `TOTAL_LIMIT` wall seconds.
@@ -49,7 +49,7 @@ def examples_of(task: Task) -> tuple[list[tuple], list[bool]]:
     sample of that size)."""
     if task.neg is not None:
         return [*task.pos, *task.neg], [True] * len(task.pos) + [False] * len(task.neg)
-    from foilkit.problem import build_problem
+    from foilkit.learning.problem import build_problem
 
     problem = build_problem(task, negatives="closed_world", max_negatives=CLOSED_WORLD_LIMIT,
                             recursion=False)
@@ -93,7 +93,7 @@ def _tally(covered, labels, timeouts: int, errors: int, scorer: str) -> Score:
 
 def _score_foilkit(clauses, task, examples, labels) -> Score:
     from foilkit.errors import FoilkitError
-    from foilkit.theory import Theory
+    from foilkit.learning.theory import Theory
 
     try:
         theory = Theory(clauses, task.target, task.arity)

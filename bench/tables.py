@@ -74,8 +74,8 @@ def child(case: str, folder: str, rows: int, seed: int) -> None:
     """Runs in the fresh process: make the data ready, then measure one step."""
     import foilkit
     from foilkit import FactBase, Theory
-    from foilkit.factfiles import read_facts
-    from foilkit.terms import Atom, Var
+    from foilkit.facts.factfiles import read_facts
+    from foilkit.language.terms import Atom, Var
 
     folder = Path(folder)
     source = None

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
-from .terms import Atom, Value, value_term
+from .language.terms import Atom, Value, value_term
 
 __all__ = ["SHOWN", "count", "format_example", "format_keys", "listing"]
 

@@ -148,7 +148,7 @@ def explicit_clause(clause: Clause) -> Clause:
     `mode(A) :- intersect(A,B).` becomes `mode(Ex,A) :- intersect(Ex,A,B).`, a
     plain clause over a background that stores interpretations side by side.
     """
-    from foilkit.terms import COMPARISONS
+    from foilkit.language.terms import COMPARISONS
 
     head = Atom(clause.head.pred, (_EXAMPLE_VAR, *clause.head.args))
     body = tuple(
@@ -162,7 +162,7 @@ def explicit_clause(clause: Clause) -> Clause:
 
 def body_predicates(clauses: Iterable[Clause]) -> set[tuple[str, int]]:
     """The `(name, arity)` of every relation the clause bodies use (comparisons aside)."""
-    from foilkit.terms import COMPARISONS
+    from foilkit.language.terms import COMPARISONS
 
     return {lit.atom.key for c in clauses for lit in c.body if lit.atom.pred not in COMPARISONS}
 

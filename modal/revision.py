@@ -78,8 +78,8 @@ def revise_pair(clf: ModeClassifier, X: np.ndarray, patterns: FactPatterns, mode
 
 def rule_bits(rule: PairRule, accepted: np.ndarray, is_pos: np.ndarray) -> float:
     """The rule's two-part encoding length: its literals (and one rung per LDA), then
-    its errors on the pair's rows (`foilkit.mdl.exception_bits`)."""
-    from foilkit import mdl
+    its errors on the pair's rows (`foilkit.learning.mdl.exception_bits`)."""
+    from foilkit.learning import mdl
 
     size = sum(len(c.body) for c in rule.clauses) + sum(lda is not None for lda in rule.ldas)
     size += rule.fn_lda is not None
@@ -115,7 +115,7 @@ def specialise(clause: Clause, extra: Clause, patterns: FactPatterns, focus: str
     """`conjoin(clause, extra)`, without `extra`'s binding literal where it is redundant.
 
     FOIL puts a literal first to bind a head variable that only negated
-    literals name (`foilkit.safe_clauses`); after `clause`'s body, which binds
+    literals name (`foilkit.learning.safe_clauses`); after `clause`'s body, which binds
     that variable already, it is left out when the clause without it holds
     on exactly the same fact sets (a literal FOIL chose for its gain differs
     somewhere, and stays).
@@ -149,7 +149,7 @@ def _binder_shaped(clause: Clause, extra: Clause) -> bool:
 
 
 def _is_comparison(lit: Literal) -> bool:
-    from foilkit.terms import COMPARISONS
+    from foilkit.language.terms import COMPARISONS
 
     return lit.atom.pred in COMPARISONS
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from foilkit.prolog import find_swipl
+from foilkit.datalog.prolog import find_swipl
 
 
 def require_prolog() -> str:

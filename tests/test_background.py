@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from foilkit import DatalogError, TaskError
-from foilkit.parser import parse_term
-from foilkit.task import Task
-from foilkit.terms import ground_value
+from foilkit.language.parser import parse_term
+from foilkit.language.terms import ground_value
+from foilkit.learning.task import Task
 from tests.prolog_support import require_prolog
 
 BK = """\

@@ -32,7 +32,7 @@ from foilkit import (
     parse_term,
 )
 from foilkit.cli import main
-from foilkit.theory import Theory
+from foilkit.learning.theory import Theory
 
 THEORY = Theory([parse_clause("p(X) :- q(X).")], "p", 1)
 

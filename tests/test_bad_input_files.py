@@ -23,8 +23,8 @@ from hypothesis import strategies as st
 from foilkit import Atom, Clause, Const, FileError, FoilkitError, Literal, Var, parse_clause
 from foilkit.cli import main
 from foilkit.fileio import atomic_write, read_text
-from foilkit.terms import COMPARISONS
-from foilkit.theory import Theory
+from foilkit.language.terms import COMPARISONS
+from foilkit.learning.theory import Theory
 
 BK = "".join(f"parent({a},{b}).\n" for a, b in [("ann", "bob"), ("bob", "cid"), ("cid", "dan"),
                                                   ("ann", "eve"), ("eve", "fay")])
@@ -129,7 +129,7 @@ def _no_space(fd):
 
 def test_a_failed_theory_or_foil6_save_keeps_the_old_file(tmp_path, monkeypatch):
     from foilkit import Task, TaskError
-    from foilkit.foil6_writer import write_foil6
+    from foilkit.learning.foil6_writer import write_foil6
 
     theory, d_file = tmp_path / "t.pl", tmp_path / "t.d"
     theory.write_text("old theory")

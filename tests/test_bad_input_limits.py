@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from foilkit import FOIL, FactBase, Task
-from foilkit import foil as foil_module
+from foilkit.learning import foil as foil_module
 
 ROOT = Path(__file__).resolve().parents[1]
 

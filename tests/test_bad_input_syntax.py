@@ -18,10 +18,10 @@ Handled here:
 import pytest
 
 from foilkit import Const, ParseError, evaluate, parse_clause, parse_program, parse_term
-from foilkit.bias import parse_bias
 from foilkit.cli import main
-from foilkit.parser import MAX_DEPTH
-from foilkit.terms import Directive
+from foilkit.formats.bias import parse_bias
+from foilkit.language.parser import MAX_DEPTH
+from foilkit.language.terms import Directive
 
 
 def test_a_bad_directive_is_a_parse_error_at_its_line():

@@ -6,8 +6,8 @@ from __future__ import annotations
 from bench.peer_systems import foil6_clauses, foil6_definitions, unpack_shar
 from bench.peers import popper_program
 from bench.prolog_score import program_text
-from foilkit.parser import parse_program
-from foilkit.task import parse_foil6
+from foilkit.language.parser import parse_program
+from foilkit.learning.task import parse_foil6
 
 ARCHIVE = """\
 # This is a shell archive.

@@ -3,8 +3,8 @@
 import pytest
 
 from foilkit import TaskError
-from foilkit.bias import parse_bias, read_bias
-from foilkit.statements import statements
+from foilkit.formats.bias import parse_bias, read_bias
+from foilkit.language.statements import statements
 
 TRAINS = """\
 % bias of a trains task

@@ -9,9 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from foilkit import bindings
-from foilkit.bindings import Lit, Store, Table, covered_examples, extend, extension_counts
-from foilkit.facts import FactBase
+from foilkit.facts import bindings
+from foilkit.facts.bindings import Lit, Store, Table, covered_examples, extend, extension_counts
+from foilkit.facts.factbase import FactBase
 
 
 def naive(rel: set[tuple], rows: list[tuple], lit: Lit, negated: bool = False) -> list[tuple]:

@@ -8,8 +8,8 @@ import pytest
 
 from foilkit.cli import main
 from foilkit.commands.examples import find_example
-from foilkit.tables import write_database
-from foilkit.task import Task
+from foilkit.formats.tables import write_database
+from foilkit.learning.task import Task
 
 duckdb = pytest.importorskip("duckdb")
 pytest.importorskip("pyarrow")

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from foilkit import DatalogError, FactBase, evaluate, parse_program
-from foilkit.terms import Atom, Clause, Compound, Const, Literal, Program, Var
+from foilkit.language.terms import Atom, Clause, Compound, Const, Literal, Program, Var
 
 X, Y, Z, W = Var("X"), Var("Y"), Var("Z"), Var("W")
 
@@ -294,27 +294,27 @@ def test_random_programs_match_the_naive_fixpoint(case):
 @given(programs(), st.integers(1, 4))
 def test_joins_cut_into_pieces_give_the_same_model(case, limit):
     """With a tiny row limit every join is cut into pieces (plans.MAX_ROWS)."""
-    import foilkit.plans
+    import foilkit.datalog.plans
 
     strata, edb = case
     want = naive_model(strata, edb)
     fb = FactBase()
     for (name, arity), rows in edb.items():
         fb.add_tuples(name, sorted(rows), arity=arity)
-    saved = foilkit.plans.MAX_ROWS
-    foilkit.plans.MAX_ROWS = limit
+    saved = foilkit.datalog.plans.MAX_ROWS
+    foilkit.datalog.plans.MAX_ROWS = limit
     try:
         got = evaluate(Program(tuple(strata[0] + strata[1])), fb)
     finally:
-        foilkit.plans.MAX_ROWS = saved
+        foilkit.datalog.plans.MAX_ROWS = saved
     for key in [("p", 2), ("q", 1), ("r", 2), ("s", 1)]:
         assert rows_of(got, *key) == want.get(key, set()), key
 
 
 def test_a_join_with_a_huge_fan_out_is_cut_and_still_complete(monkeypatch):
-    import foilkit.plans
+    import foilkit.datalog.plans
 
-    monkeypatch.setattr(foilkit.plans, "MAX_ROWS", 50)
+    monkeypatch.setattr(foilkit.datalog.plans, "MAX_ROWS", 50)
     edges = [(i, i + 1) for i in range(30)]
     fb = edges_fb(edges)
     got = evaluate("tc(X,Y) :- edge(X,Y). tc(X,Z) :- tc(X,Y), tc(Y,Z).", fb)

@@ -8,7 +8,7 @@ import pytest
 
 from foilkit import FOIL, FactBase, FoilkitError, TaskError
 from foilkit.estimator import Estimator
-from foilkit.task import Task
+from foilkit.learning.task import Task
 
 
 def _task(letters: str = "abcd") -> Task:

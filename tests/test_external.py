@@ -6,10 +6,10 @@ from __future__ import annotations
 import pytest
 
 from foilkit import FOIL, Task, Theory
-from foilkit.bindings import Lit, Store, Table, extend, extension_counts
-from foilkit.parser import parse_term
-from foilkit.prolog import PrologWarning
-from foilkit.terms import ground_value
+from foilkit.datalog.prolog import PrologWarning
+from foilkit.facts.bindings import Lit, Store, Table, extend, extension_counts
+from foilkit.language.parser import parse_term
+from foilkit.language.terms import ground_value
 from tests.prolog_support import require_prolog
 
 BK = "head([H|_],H).\ntail([_|T],T).\nempty([]).\nspin(X) :- repeat, fail.\n"
@@ -136,7 +136,7 @@ def test_foilkit_test_scores_a_recursive_theory_popper_prints(tmp_path, capsys):
 
 
 def test_prolog_predicates_without_types_or_directions_are_called_bound(tmp_path):
-    from foilkit.problem import build_problem
+    from foilkit.learning.problem import build_problem
 
     require_prolog()
     (tmp_path / "bk.pl").write_text(

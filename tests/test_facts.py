@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from foilkit.facts import FactBase, SymbolTable, unique_rows
-from foilkit.keysets import RowCodec
-from foilkit.terms import Atom, Const, Var
+from foilkit.facts.factbase import FactBase, SymbolTable, unique_rows
+from foilkit.facts.keysets import RowCodec
+from foilkit.language.terms import Atom, Const, Var
 
 
 def family() -> FactBase:
@@ -246,8 +246,8 @@ def test_intern_array_matches_interning_one_by_one(values):
 
 
 def test_ground_lists_and_compounds_are_values():
-    from foilkit.parser import parse_term
-    from foilkit.terms import ground_value
+    from foilkit.language.parser import parse_term
+    from foilkit.language.terms import ground_value
 
     table = SymbolTable()
     a = table.intern(parse_term("[1,2,3]"))
@@ -271,7 +271,7 @@ def test_ground_lists_and_compounds_are_values():
 def test_unique_values_is_np_unique():
     import numpy as np
 
-    from foilkit.facts import unique_values
+    from foilkit.facts.factbase import unique_values
 
     rng = np.random.default_rng(0)
     for values in (rng.integers(0, 5, size=40), np.array([], dtype=np.int64), np.array([3]),

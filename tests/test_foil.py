@@ -11,8 +11,8 @@ import pytest
 from bench.foil import flip_labels
 from foilkit import FOIL, Task, TaskError, evaluate, parse_program
 from foilkit.commands.examples import find_example
-from foilkit.facts import FactBase
-from foilkit.terms import Atom, Const
+from foilkit.facts.factbase import FactBase
+from foilkit.language.terms import Atom, Const
 from tests.shared_data import DATA
 
 ILP = DATA / "ilp"

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from foilkit import FoilkitError, evaluate, parse_program
-from foilkit.bindings import Lit, Store, Table, extend, extension_counts
-from foilkit.facts import FactBase
-from foilkit.keysets import row_keys
-from foilkit.theory import _compile, least_model
+from foilkit.facts.bindings import Lit, Store, Table, extend, extension_counts
+from foilkit.facts.factbase import FactBase
+from foilkit.facts.keysets import row_keys
+from foilkit.learning.theory import _compile, least_model
 from tests.shared_data import DATA
 
 PROGRAMS = [
@@ -93,7 +93,7 @@ def test_a_join_past_max_rows_raises():
 
 
 def test_fixpoint_too_costly_to_evaluate_raises_instead_of_exhausting_memory(monkeypatch):
-    from foilkit import theory
+    from foilkit.learning import theory
 
     monkeypatch.setattr(theory, "CALL_LIMIT", 1_000)
     bk, nodes = random_graph(1, nodes=30, edges=200)
@@ -215,7 +215,7 @@ def reference_scores(problem, table, pos_rows, lits):
 
 def foil6_problem(name: str):
     from foilkit import Task
-    from foilkit.problem import build_problem
+    from foilkit.learning.problem import build_problem
 
     task = Task.from_foil6(DATA / "foil6" / f"{name}.d")[0]
     return build_problem(task)
@@ -223,8 +223,8 @@ def foil6_problem(name: str):
 
 def interpretation_problem():
     from foilkit import Task
-    from foilkit.problem import build_problem
-    from foilkit.terms import Atom, Const
+    from foilkit.language.terms import Atom, Const
+    from foilkit.learning.problem import build_problem
 
     rng = np.random.default_rng(5)
     examples = []
@@ -240,7 +240,7 @@ def interpretation_problem():
 
 @pytest.mark.parametrize("which", ["ncm", "hinton", "member", "interpretations"])
 def test_grouped_candidates_and_scores_match_the_reference(which):
-    from foilkit.scoring import score_candidates
+    from foilkit.learning.scoring import score_candidates
 
     if which == "interpretations":
         problem = interpretation_problem()
@@ -302,7 +302,7 @@ def test_grouped_candidates_and_scores_match_the_reference(which):
 
 
 def test_remembered_coverage_follows_the_relations_it_reads():
-    from foilkit.bindings import body_covers
+    from foilkit.facts.bindings import body_covers
 
     bk = FactBase()
     bk.add_tuples("edge", [("a", "b"), ("b", "c")])
@@ -325,7 +325,7 @@ def test_remembered_coverage_follows_the_relations_it_reads():
 
 
 def test_remembered_coverages_stay_within_their_budget(monkeypatch):
-    from foilkit import bindings
+    from foilkit.facts import bindings
 
     monkeypatch.setattr(bindings, "_COVERS_KEPT", 10)
     bk = FactBase()

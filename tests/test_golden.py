@@ -16,7 +16,7 @@ import pytest
 
 from foilkit import FOIL
 from foilkit.commands.examples import shipped_examples
-from foilkit.task import read_tasks
+from foilkit.learning.task import read_tasks
 from tests.shared_data import DATA, require
 
 GOLDEN = Path(__file__).parent / "golden"

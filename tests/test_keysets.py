@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from foilkit import keysets
-from foilkit.keysets import DenseKeySet, HashKeySet, KeyInterner, KeySet, MarkKeySet, RowCodec
+from foilkit.facts import keysets
+from foilkit.facts.keysets import DenseKeySet, HashKeySet, KeyInterner, KeySet, MarkKeySet, RowCodec
 
 SETS = [lambda: MarkKeySet(5000), lambda: DenseKeySet(5000), HashKeySet, lambda: KeySet(5000)]
 

@@ -14,10 +14,10 @@ import random
 import numpy as np
 import pytest
 
-from foilkit.bindings import Lit, Store
-from foilkit.facts import FactBase
-from foilkit.keysets import row_keys
-from foilkit.theory import _project_existentials, derive, least_model, proves
+from foilkit.facts.bindings import Lit, Store
+from foilkit.facts.factbase import FactBase
+from foilkit.facts.keysets import row_keys
+from foilkit.learning.theory import _project_existentials, derive, least_model, proves
 
 KEY = ("t", 2)
 

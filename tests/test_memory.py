@@ -8,15 +8,15 @@ import itertools
 import numpy as np
 
 from foilkit import FOIL
-from foilkit.candidates import (
+from foilkit.learning.candidates import (
     _NEW,
     MAX_ARGUMENT_PRODUCT,
     MAX_LITERALS,
     _allowed_combos,
     relation_candidates,
 )
-from foilkit.problem import Signature, build_problem
-from foilkit.task import parse_foil6
+from foilkit.learning.problem import Signature, build_problem
+from foilkit.learning.task import parse_foil6
 
 
 def _wide_task(arity: int) -> str:

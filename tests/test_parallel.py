@@ -1,4 +1,4 @@
-"""Learning several targets side by side (foilkit.parallel, `foilkit learn --jobs`): the
+"""Learning several targets side by side (foilkit.learning.parallel, `foilkit learn --jobs`): the
 same theories as one at a time, on every backend; bad choices named."""
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ import pytest
 
 from foilkit import FOIL, ParallelError, fit_each
 from foilkit.cli import main
-from foilkit.parallel import run_each
-from foilkit.task import read_tasks
+from foilkit.learning.parallel import run_each
+from foilkit.learning.task import read_tasks
 from tests.shared_data import DATA, require
 
 HINTON = DATA / "foil6" / "hinton.d"  # 12 targets

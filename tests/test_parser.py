@@ -8,9 +8,19 @@ from hypothesis import strategies as st
 
 from foilkit import FactBase, ParseError
 from foilkit.errors import FileError
-from foilkit.factfiles import read_facts
-from foilkit.parser import parse_atom, parse_clause, parse_program, parse_term
-from foilkit.terms import Atom, Clause, Compound, Const, Directive, ListTerm, Literal, Program, Var
+from foilkit.facts.factfiles import read_facts
+from foilkit.language.parser import parse_atom, parse_clause, parse_program, parse_term
+from foilkit.language.terms import (
+    Atom,
+    Clause,
+    Compound,
+    Const,
+    Directive,
+    ListTerm,
+    Literal,
+    Program,
+    Var,
+)
 
 X, Y, Z = Var("X"), Var("Y"), Var("Z")
 a, b = Const("a"), Const("b")
@@ -18,7 +28,7 @@ a, b = Const("a"), Const("b")
 
 def lark_only(text: str, **kw) -> Program:
     """Parse with the fast paths switched off: every block and rule goes to the grammar."""
-    from foilkit import parser
+    from foilkit.language import parser
 
     saved = parser.plain_clause
     parser.plain_clause = lambda text: None
@@ -302,7 +312,7 @@ def test_read_facts_binary_file_is_a_file_error(tmp_path, data):
 
 
 def test_read_facts_streams_blocks_with_true_line_numbers(tmp_path, monkeypatch):
-    import foilkit.parser as parser_module
+    import foilkit.language.parser as parser_module
 
     monkeypatch.setattr(parser_module, "BLOCK", 64)
     path = tmp_path / "big.pl"
@@ -401,7 +411,7 @@ def test_no_raw_lark_exception_escapes():
 
 
 def test_clean_lines_never_reach_the_grammar(monkeypatch):
-    from foilkit import parser
+    from foilkit.language import parser
 
     def no_grammar():
         raise AssertionError("the grammar was used for clean fact lines")
@@ -432,7 +442,7 @@ e(e,f).
 
 @pytest.mark.parametrize("block", [8, 20, 33, 64, 1 << 18])
 def test_block_boundaries_anywhere(monkeypatch, block):
-    from foilkit import parser
+    from foilkit.language import parser
 
     monkeypatch.setattr(parser, "BLOCK", block)
     expected = lark_only(TRICKY)
@@ -598,7 +608,7 @@ def _plain_text(draw) -> str:
 
 
 def _grammar_item(text: str):
-    from foilkit import parser
+    from foilkit.language import parser
 
     return parser._Reader(text, None, "prolog").parse("item")
 
@@ -606,7 +616,7 @@ def _grammar_item(text: str):
 @settings(max_examples=300, deadline=None)
 @given(_plain_text())
 def test_plain_rules_path_reads_what_the_grammar_reads(text):
-    from foilkit.fastrules import plain_clause
+    from foilkit.language.fastrules import plain_clause
 
     expected = _grammar_item(text)
     assert repr(plain_clause(text)) == repr(expected)
@@ -615,7 +625,7 @@ def test_plain_rules_path_reads_what_the_grammar_reads(text):
 @settings(max_examples=300, deadline=None)
 @given(_plain_text(), st.integers(0, 200), st.sampled_from(list("()[],.+-*/%'\"|;!:= aZ_0")))
 def test_plain_rules_path_never_disagrees_with_the_grammar(text, at, char):
-    from foilkit.fastrules import plain_clause
+    from foilkit.language.fastrules import plain_clause
 
     mutated = text[:at] + char + text[at:]
     fast = plain_clause(mutated)
@@ -643,7 +653,7 @@ def test_plain_rules_path_never_disagrees_with_the_grammar(text, at, char):
     ],
 )
 def test_plain_rules_path_leaves_the_rest_to_the_grammar(text):
-    from foilkit.fastrules import plain_clause
+    from foilkit.language.fastrules import plain_clause
 
     assert plain_clause(text) is None
 

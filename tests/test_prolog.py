@@ -6,10 +6,10 @@ import time
 
 import pytest
 
-import foilkit.prolog as bridge
-from foilkit.parser import parse_term
-from foilkit.prolog import Prolog, PrologError, PrologWarning, value_text
-from foilkit.terms import Compound, Const, ListTerm, ground_value
+import foilkit.datalog.prolog as bridge
+from foilkit.datalog.prolog import Prolog, PrologError, PrologWarning, value_text
+from foilkit.language.parser import parse_term
+from foilkit.language.terms import Compound, Const, ListTerm, ground_value
 from tests.prolog_support import require_prolog
 
 BK = """

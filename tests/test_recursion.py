@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from foilkit.recursion import SAME, Measure, call_orders, lexicographic
+from foilkit.learning.recursion import SAME, Measure, call_orders, lexicographic
 
 VALUES = np.arange(10, dtype=float)  # symbol id i is the number i
 

@@ -10,10 +10,10 @@ import pytest
 
 from foilkit import FOIL, FactBase, Theory
 from foilkit.commands.examples import shipped_examples
-from foilkit.parser import parse_program
-from foilkit.sql import SQLError
-from foilkit.tables import write_database
-from foilkit.task import Task, read_tasks
+from foilkit.formats.tables import write_database
+from foilkit.language.parser import parse_program
+from foilkit.learning.sql import SQLError
+from foilkit.learning.task import Task, read_tasks
 
 duckdb = pytest.importorskip("duckdb")
 pytest.importorskip("pyarrow")

@@ -1,4 +1,4 @@
-"""foilkit.tables: data frames, Arrow tables and databases in; frames and Arrow out."""
+"""foilkit.formats.tables: data frames, Arrow tables and databases in; frames and Arrow out."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 import foilkit
 import foilkit.commands.examples
 from foilkit import FOIL, FactBase, Task, Theory
-from foilkit.tables import TableError, open_database, write_database
+from foilkit.formats.tables import TableError, open_database, write_database
 
 pa = pytest.importorskip("pyarrow")
 pd = pytest.importorskip("pandas")

@@ -7,8 +7,8 @@ import pytest
 
 import foilkit
 from foilkit import FOIL, FactBase, TaskError
-from foilkit.task import Task
-from foilkit.terms import Atom, Const
+from foilkit.language.terms import Atom, Const
+from foilkit.learning.task import Task
 
 
 def family() -> FactBase:
@@ -211,7 +211,7 @@ def test_split_directory_reads_train_and_test(tmp_path):
 
 
 def test_read_tasks_handles_directories_and_foil6(tmp_path):
-    from foilkit.task import read_tasks
+    from foilkit.learning.task import read_tasks
 
     assert [t.key for t in read_tasks(make_task(tmp_path / "d"))] == [("grandparent", 2)]
     path = tmp_path / "two.d"

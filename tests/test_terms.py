@@ -1,4 +1,4 @@
-"""Round trip: `parse(str(x)) == x` for every kind of object in foilkit.terms."""
+"""Round trip: `parse(str(x)) == x` for every kind of object in foilkit.language.terms."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from foilkit import FactBase
-from foilkit.parser import parse_atom, parse_clause, parse_program, parse_term
-from foilkit.terms import (
+from foilkit.language.parser import parse_atom, parse_clause, parse_program, parse_term
+from foilkit.language.terms import (
     COMPARISONS,
     Atom,
     Clause,
@@ -114,7 +114,7 @@ def test_program_round_trip(program):
 
 @given(st.lists(ground_facts, min_size=1, max_size=8))
 def test_fact_lines_fast_path_equals_grammar(facts):
-    from foilkit import parser
+    from foilkit.language import parser
 
     text = "".join(f"{fact}\n" for fact in facts)
     reader = parser._Reader(text, None, "prolog")

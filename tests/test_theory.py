@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 
 from foilkit import FoilkitError, Task, Theory, parse_program
-from foilkit.bindings import Lit
-from foilkit.facts import FactBase
-from foilkit.terms import Atom, Const
-from foilkit.theory import clause_from_lits, var_name
+from foilkit.facts.bindings import Lit
+from foilkit.facts.factbase import FactBase
+from foilkit.language.terms import Atom, Const
+from foilkit.learning.theory import clause_from_lits, var_name
 
 
 def chain(n: int) -> FactBase:
@@ -132,8 +132,8 @@ def test_score_refuses_another_target():
 
 def test_theories_other_systems_print_constants_fresh_equalities_invented_predicates():
     from foilkit import FoilkitError
-    from foilkit.parser import parse_term
-    from foilkit.terms import ground_value
+    from foilkit.language.parser import parse_term
+    from foilkit.language.terms import ground_value
 
     bk = FactBase()
     bk.add_tuples("succ", [(0, 1), (1, 2), (2, 3)])

@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from foilkit import read_facts
-from foilkit.fastfacts import tight_integers
-from foilkit.parser import parse_program
+from foilkit.language.fastfacts import tight_integers
+from foilkit.language.parser import parse_program
 
 
 def general(text: str) -> set:

@@ -23,10 +23,10 @@ import sys
 
 import numpy as np
 
-from ..answers import FORMATS, sorted_chunks, write_rows
+from ..datalog.answers import FORMATS, sorted_chunks, write_rows
 from ..errors import DatalogError, FoilkitError, ParseError
-from ..facts import FactBase
-from ..terms import Atom, Clause, Const, Var
+from ..facts.factbase import FactBase
+from ..language.terms import Atom, Clause, Const, Var
 
 Key = tuple[str, int]
 
@@ -79,7 +79,7 @@ def _rule_line(text: str, rule: Clause, dialect: str) -> int | None:
     Cuts the text at every clause-ending `.` (outside quotes and comments) and
     parses each rule-looking piece until one equals `rule`.
     """
-    from ..parser import parse_clause
+    from ..language.parser import parse_clause
 
     start = 0
     for m in _END.finditer(text):
@@ -112,7 +112,7 @@ def _first_code(text: str, pos: int) -> int:
 
 
 def _query_atom(text: str, dialect: str) -> Atom:
-    from ..parser import parse_atom
+    from ..language.parser import parse_atom
 
     atom = parse_atom(text, filename="--query", dialect=dialect)
     if atom.is_comparison:
@@ -150,7 +150,7 @@ def _matching(facts: FactBase, atom: Atom):
 
 def _warn_undefined(program, facts: FactBase, text: str, args: argparse.Namespace) -> None:
     """One warning per body predicate that nothing defines (SWI-Prolog's "unknown procedure")."""
-    from ..undefined import declared, message, undefined
+    from ..datalog.undefined import declared, message, undefined
 
     known = set(facts.predicates()) | declared(program.directives)
     for key, clause in undefined(program.rules, known):
@@ -160,16 +160,16 @@ def _warn_undefined(program, facts: FactBase, text: str, args: argparse.Namespac
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..datalog import evaluate
+    from ..datalog.engine import evaluate
     from ..fileio import read_text
-    from ..parser import parse_program
+    from ..language.parser import parse_program
 
     text = read_text(args.file)
     try:
         query = _query_atom(args.query, args.dialect) if args.query else None
         facts = FactBase()
         if args.db is not None:
-            from ..tables import open_database, read_database
+            from ..formats.tables import open_database, read_database
 
             facts = read_database(open_database(args.db))
         program = parse_program(text, filename=args.file, dialect=args.dialect, facts=facts)

@@ -23,7 +23,7 @@ from ..errors import TaskError
 from . import positive_int
 
 if TYPE_CHECKING:
-    from ..task import Task
+    from ..learning.task import Task
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -97,8 +97,8 @@ def task_source(args: argparse.Namespace) -> Iterator[Path]:
 
 
 def _database_task(args: argparse.Namespace) -> Task:
-    from ..tables import open_database
-    from ..task import Task
+    from ..formats.tables import open_database
+    from ..learning.task import Task
 
     if args.path is not None or args.example is not None:
         raise TaskError("give a task PATH, --example NAME or --db FILE (one of them)")
@@ -147,9 +147,9 @@ def check_save(save: str, inputs: list[Path], force: bool) -> None:
 def run(args: argparse.Namespace) -> int:
     # Imported here, so that `foilkit learn --help` never loads numpy.
     from ..fileio import atomic_write
-    from ..foil import FOIL
-    from ..parallel import fit_each
-    from ..task import read_tasks
+    from ..learning.foil import FOIL
+    from ..learning.parallel import fit_each
+    from ..learning.task import read_tasks
     from .test import test_score
 
     if args.db is not None:

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TaskError
-from ..task import Task, read_task_directory, read_tasks
+from ..learning.task import Task, read_task_directory, read_tasks
 
 
 def test_score(theory, task: Task) -> dict | None:
@@ -27,7 +27,7 @@ def test_score(theory, task: Task) -> dict | None:
         return theory.score(task.test)
     if task.test_pos is None and task.test_neg is None:
         return None
-    from ..theory import confusion
+    from ..learning.theory import confusion
 
     pos, neg = task.test_pos or [], task.test_neg or []
     covered = theory.covers(pos + neg, task.background)
@@ -60,7 +60,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _warn_undefined(theory, task: Task, where: str) -> None:
     """One warning per body predicate the task's background does not have."""
-    from ..undefined import message, undefined
+    from ..datalog.undefined import message, undefined
 
     extra = 1 if theory.interpretations else 0
     stored = [*task.background.predicates(), *task.background.externals]
@@ -71,7 +71,7 @@ def _warn_undefined(theory, task: Task, where: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..theory import Theory
+    from ..learning.theory import Theory
 
     theory = Theory.load(args.theory)
     target = f"{theory.target}/{theory.arity}"

@@ -1,0 +1,367 @@
+"""Growing one clause: FOIL 6's GrowNewClause, with its backups and its saved clause.
+
+The clause starts with an empty body and takes, step by step, the literal of
+highest gain (`foilkit.learning.scoring`), or every determinate literal when nothing
+gains enough. Two FOIL 6 mechanisms keep one bad choice from losing a clause:
+
+- **the saved clause**: every candidate that would make a clause accurate
+  enough to accept (and that pays for its bits) is a saveable clause; the
+  most accurate, then most covering, is kept, and replaces the grown clause
+  at the end if the grown one is worse;
+- **backups**: literals whose gain comes within `min_alt_frac` of the chosen
+  one are remembered (at most `backups` of them, best first by the gain on
+  examples since the clause began); when the clause cannot be completed and
+  nothing saveable was seen, growing restarts from the best of them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..facts.bindings import Lit, Table, covered_examples, extend
+from . import mdl
+from .candidates import literal_shape
+from .gain import foil_gain, info
+from .problem import Problem
+from .recursion import Measure, literal_orders
+from .scoring import Scored, score_candidates
+
+# Literals whose gains are within this many bits of the best are near ties (at most
+# _NEAR_TIES of them), told apart by the examples they separate.
+_NEAR_BITS = 1.0
+_NEAR_TIES = 8
+
+# Alternatives remembered from one step (FOIL 6's MAXPOSSLIT - 1).
+_ALTS_PER_STEP = 4
+
+
+@dataclass
+class Clause:
+    """A clause being grown: its body, variable types and depths, bindings and cost."""
+
+    body: list[Lit]
+    var_types: list[str]
+    depths: list[int]
+    table: Table
+    # Candidates each literal was chosen from; 0 for determinate literals, which
+    # cost nothing (FOIL 6): they only name values that the clause already fixes.
+    choices: list[int] = field(default_factory=list)
+    # Where the theory's recursive literals, this clause's included, all decrease.
+    measure: Measure = field(default_factory=Measure)
+
+    @property
+    def bits(self) -> float:
+        return mdl.clause_bits(self.choices)
+
+    def copy(self) -> Clause:
+        return Clause(list(self.body), list(self.var_types), list(self.depths), self.table,
+                      list(self.choices), self.measure.copy())
+
+
+@dataclass
+class _Branch:
+    """A clause to grow later: a copy of a clause and the literal to add to it."""
+
+    clause: Clause
+    lit: Lit
+    n_candidates: int
+
+
+class Grower:
+    """Grows clauses for one covering pass of `learner` (a `FOIL`) on `problem`."""
+
+    def __init__(self, learner, problem: Problem, measure: Measure) -> None:
+        self.learner = learner
+        self.problem = problem
+        self.measure = measure
+
+    # -- one clause, with backups -------------------------------------------------
+
+    def grow(self, active: np.ndarray) -> Clause | None:
+        """Specialise the most general clause on the `active` examples until it covers
+        no negative; None when no literal could be added."""
+        problem, learner = self.problem, self.learner
+        self._is_pos = problem.is_pos[active]
+        self._total = len(active)
+        self._p_start = int(self._is_pos.sum())
+        self._n_start = self._total - self._p_start
+        self._alternatives: list[tuple[float, int, _Branch]] = []
+        self._saved: tuple[tuple, _Branch] | None = None
+        clause = self.start_clause(active)
+        recovers = learner.backups
+        while self._extend(clause) and self._saved is None and self._alternatives \
+                and recovers > 0 and not learner.out_of_time():
+            recovers -= 1
+            branch = self._alternatives.pop(0)[2]
+            clause = self._restore(branch)
+            learner.trace.recover(clause.body)
+        clause = self._better_of(clause)
+        return clause if clause.body else None
+
+    def start_clause(self, active: np.ndarray) -> Clause:
+        """The most general clause: an empty body over the `active` examples."""
+        head = self.problem.head_types
+        return Clause([], list(head), [0] * len(head),
+                      Table.start(self.problem.examples[active]), measure=self.measure.copy())
+
+    def _extend(self, clause: Clause) -> bool:
+        """Add literals to `clause` until it covers no negative or none may be added;
+        True when it still covers negatives (it could not be completed)."""
+        learner, problem, is_pos, total = self.learner, self.problem, self._is_pos, self._total
+        best_state = (self._total, 0, clause.table, 0)  # negatives covered, body length, ...
+        stalled = 0
+        while not self._full(clause) and not learner.out_of_time():
+            pos_rows = is_pos[clause.table.origin]
+            p0 = int(pos_rows.sum())
+            n0 = len(pos_rows) - p0
+            if n0 == 0 or p0 == 0:
+                return False
+            scored, n_candidates = score_candidates(
+                problem, clause.body, clause.var_types, clause.table, pos_rows,
+                max_vars=learner.max_vars, negation=learner.negation,
+                equality=learner.equality, thresholds=learner.thresholds,
+                depths=clause.depths, max_depth=learner.max_depth,
+            )
+            self._note_saveable(clause, scored, n_candidates)
+            best = max(scored, key=lambda s: s.rank, default=None)
+            max_gain = p0 * float(info(p0, n0))
+            if learner.determinate and (best is None
+                                        or best.gain < learner.determinate_ratio * max_gain):
+                added = self._add_determinate_literals(clause, scored)
+                if added:
+                    learner.trace.added(clause.body, added, None, clause.table, is_pos)
+                    continue
+            choices = self._choose_literals(clause, scored, n_candidates)
+            if not choices:
+                break
+            for alternative in choices[1:]:
+                self._remember(clause, alternative, n_candidates)
+            chosen = choices[0]
+            self.add_literal(clause, chosen.lit, n_candidates)
+            learner.trace.added(clause.body, 1, chosen.gain, clause.table, is_pos)
+            # Literals that multiply bindings without excluding a negative example
+            # are how noise makes FOIL ramble; after a few, go back and stop.
+            negatives = int((covered_examples(clause.table, total) & ~is_pos).sum())
+            if negatives < best_state[0]:
+                best_state = (negatives, len(clause.body), clause.table, len(clause.var_types))
+                stalled = 0
+            else:
+                stalled += 1
+                if stalled >= learner.max_weak:
+                    _, length, clause.table, n_vars = best_state
+                    del clause.body[length:], clause.choices[length:]
+                    del clause.var_types[n_vars:], clause.depths[n_vars:]
+                    break
+        pos_rows = is_pos[clause.table.origin]
+        return bool(len(pos_rows)) and not pos_rows.all()
+
+    # -- choosing literals ----------------------------------------------------------
+
+    def _choose_literals(self, clause: Clause, scored: list[Scored], n_candidates: int):
+        """The allowed literals (positive gain, affordable, terminating), best first: the
+        one to add, then those within `min_alt_frac` of its gain, the backups.
+
+        Once the clause is accurate enough to be accepted, a literal that loses
+        positive examples must save more bits on the clause's false positives than
+        it takes to encode, or it only chases noise. The positives it loses are
+        not charged: they stay open for the next clause.
+        """
+        learner, total = self.learner, self._total
+        covered = covered_examples(clause.table, total)
+        covered_pos = int((covered & self._is_pos).sum())
+        n_covered = int(covered.sum())
+        accurate = n_covered and covered_pos >= learner.min_accuracy * n_covered
+
+        def errors_bits(pos: int, neg: int) -> float:
+            return mdl.exception_bits(pos + neg, neg, 0, 0)  # the covered examples only
+
+        before = errors_bits(covered_pos, n_covered - covered_pos)
+        floor = math.log2(max(n_candidates, 2)) if learner.mdl and accurate else None
+        bits = mdl.clause_bits([*clause.choices, n_candidates])
+        # No literal keeps more positives than the clause covers; C(total, p) peaks at
+        # p = total / 2. When even that many do not pay for the clause, none will.
+        if learner.mdl and bits > mdl.explicit_bits(min(covered_pos, total // 2), total):
+            return []
+        ranked = sorted(scored, key=lambda s: s.rank, reverse=True)
+        out: list[Scored] = []
+        for s in _near_ties_by_examples(ranked, covered_pos, n_covered):
+            if s.gain <= 0 or (out and (s.gain < learner.min_alt_frac * out[0].gain
+                                        or len(out) > _ALTS_PER_STEP)):
+                break
+            if s.extensions > learner.max_tuples:
+                continue
+            if floor is not None and s.kept_pos < covered_pos:
+                if before - errors_bits(s.kept_pos, s.kept_neg) <= floor:
+                    if not out:
+                        return []
+                    continue
+            if learner.mdl and bits > mdl.explicit_bits(s.kept_pos, total):
+                continue
+            if s.lit.key == self.problem.target and not self.terminates(clause, s.lit):
+                continue
+            out.append(s)
+        return out
+
+    def _remember(self, clause: Clause, s: Scored, n_candidates: int) -> None:
+        """Keep `clause` + `s.lit` as a backup, valued by its gain on the examples since
+        the clause began (FOIL 6's `Remember`)."""
+        value = s.kept_pos * float(info(self._p_start, self._n_start)
+                                   - info(s.kept_pos, s.kept_neg))
+        alternatives = self._alternatives
+        if len(alternatives) >= self.learner.backups and (
+                not alternatives or value <= alternatives[-1][0]):
+            return
+        alternatives.append((value, -len(alternatives), _Branch(clause.copy(), s.lit,
+                                                                 n_candidates)))
+        alternatives.sort(key=lambda a: (a[0], a[1]), reverse=True)
+        del alternatives[self.learner.backups:]
+
+    def _note_saveable(self, clause: Clause, scored: list[Scored], n_candidates: int) -> None:
+        """Remember the most accurate, then most covering, clause one literal away that is
+        accurate enough to accept and pays for its bits (FOIL 6's saved clause)."""
+        learner, total = self.learner, self._total
+        bits = mdl.clause_bits([*clause.choices, n_candidates])
+        best = self._saved[0] if self._saved is not None else None
+        found = None
+        for s in scored:
+            kept = s.kept_pos + s.kept_neg
+            if not s.kept_pos or s.kept_pos < learner.min_accuracy * kept:
+                continue
+            key = (s.kept_pos / kept, s.kept_pos, -bits)
+            if (best is not None and key <= best) or s.extensions > learner.max_tuples:
+                continue
+            if learner.mdl and bits > mdl.explicit_bits(s.kept_pos, total):
+                continue
+            if s.lit.key == self.problem.target and not self.terminates(clause, s.lit):
+                continue
+            best, found = key, s
+        if found is not None:
+            self._saved = (best, _Branch(clause.copy(), found.lit, n_candidates))
+
+    def _better_of(self, clause: Clause) -> Clause:
+        """The grown clause, or the saved one when that is more accurate, or as accurate
+        and more covering, or both and shorter to encode."""
+        if self._saved is None:
+            return clause
+        covered = covered_examples(clause.table, self._total)
+        pos = int((covered & self._is_pos).sum())
+        n = int(covered.sum())
+        key = (pos / n if n else 0.0, pos, -clause.bits)
+        if self._saved[0] > key:
+            saved = self._restore(self._saved[1])
+            self.learner.trace.saved(saved.body)
+            return saved
+        return clause
+
+    def _restore(self, branch: _Branch) -> Clause:
+        clause = branch.clause.copy()
+        self.add_literal(clause, branch.lit, branch.n_candidates)
+        return clause
+
+    # -- determinate literals -------------------------------------------------------
+
+    def _add_determinate_literals(self, clause: Clause, scored: list[Scored]) -> int:
+        """Add every determinate literal: new variables, exactly one extension per positive
+        binding and at most one per negative. They cost no bits (FOIL 6); pruning drops the
+        ones that end up unused. Returns how many were added."""
+        problem, learner = self.problem, self.learner
+        width = clause.table.width
+        present = set()
+        w = len(problem.head_types)
+        for lit in clause.body:
+            present.add(literal_shape(lit, w))
+            w += lit.new_vars(w)
+        added = 0
+        candidates = [s for s in scored if s.determinate and s.new_vars
+                      and not s.lit.is_comparison and not s.lit.negated]
+        for s in sorted(candidates, key=lambda s: _determinate_priority(s, problem.target)):
+            if clause.table.width + s.new_vars > learner.max_vars or self._full(clause):
+                break
+            shape = literal_shape(s.lit, width)
+            if shape in present:
+                continue
+            present.add(shape)
+            shift = clause.table.width - width
+            lit = Lit(s.lit.pred, tuple(a + shift if a >= width else a for a in s.lit.args))
+            if lit.key == problem.target and not self.terminates(clause, lit):
+                continue
+            table = extend(problem.store, clause.table, lit)
+            if _duplicates_a_column(table, clause.table.width):
+                continue
+            self.add_literal(clause, lit, 0, table)
+            added += 1
+        return added
+
+    # -- helpers ----------------------------------------------------------------------
+
+    def _full(self, clause: Clause) -> bool:
+        limit = self.learner.max_body
+        return limit is not None and len(clause.body) >= limit
+
+    def add_literal(self, clause: Clause, lit: Lit, n_candidates: int, table=None) -> None:
+        problem = self.problem
+        width = clause.table.width
+        if lit.key == problem.target and not lit.is_comparison:
+            clause.measure.commit(literal_orders(problem, clause.table, lit))
+        clause.table = extend(problem.store, clause.table, lit) if table is None else table
+        if not lit.is_comparison and not lit.negated:
+            sig = next(s for s in problem.signatures if s.key == lit.key)
+            depth = 1 + max((clause.depths[a] for a in lit.args if a < width), default=0)
+            seen = set()
+            for var, tname in zip(lit.args, sig.types, strict=True):
+                if var >= width and var not in seen:
+                    seen.add(var)
+                    clause.var_types.append(tname)
+                    clause.depths.append(depth)
+        clause.body.append(lit)
+        clause.choices.append(n_candidates)
+
+    def terminates(self, clause: Clause, lit: Lit) -> bool:
+        """FOIL's guard on a recursive literal: some argument it takes from the clause must
+        decrease in a well-founded order over the bindings, in a lexicographic measure that
+        every recursive literal of the theory so far decreases too
+        (`foilkit.learning.recursion`)."""
+        return clause.measure.admits(literal_orders(self.problem, clause.table, lit))
+
+
+def _near_ties_by_examples(ranked: list[Scored], p0: int, covered: int) -> list[Scored]:
+    """`ranked` with the literals within a bit of the best gain reordered by their gain
+    counted on examples instead of bindings (`p0` of the `covered` examples are
+    positive).
+
+    Tuple-weighted gain rewards a literal that multiplies positive bindings more than
+    negative ones; on a few examples that is often coincidence (how many parents a
+    person happens to have), not separation. A bit is below what the encoding can tell
+    apart, so among such near ties the literal that separates more examples wins.
+    """
+    if not ranked or ranked[0].gain <= 0:
+        return ranked
+    near = 0
+    while (near < min(len(ranked), _NEAR_TIES)
+           and ranked[near].gain >= ranked[0].gain - _NEAR_BITS):
+        near += 1
+    if near < 2:
+        return ranked
+
+    def example_gain(s: Scored) -> float:
+        return round(float(foil_gain(s.kept_pos, p0, covered - p0, s.kept_pos,
+                                     s.kept_neg)), 9)
+
+    head = sorted(ranked[:near], key=lambda s: (example_gain(s), s.rank), reverse=True)
+    return head + ranked[near:]
+
+
+def _determinate_priority(s: Scored, target: tuple) -> tuple:
+    # Recursive calls and literals on the newest variables first: they lead deeper.
+    return (s.lit.key != target, -s.newest, s.new_vars, s.order)
+
+
+def _duplicates_a_column(table: Table, width: int) -> bool:
+    """Does a column from `width` on repeat an earlier column (a variable we already have)?"""
+    for new in table.cols[width:]:
+        if any(np.array_equal(new, old) for old in table.cols[:width]):
+            return True
+    return False

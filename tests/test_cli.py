@@ -1,5 +1,6 @@
 """The `foilkit` dispatcher: subcommands, errors as one line, no tracebacks."""
 
+import importlib.util
 import subprocess
 import sys
 
@@ -69,6 +70,8 @@ def test_import_foilkit_loads_numpy_only_when_asked():
     assert done.stdout.split() == ["False", "True", "1", "SymbolTable"]
 
 
+@pytest.mark.skipif(any(importlib.util.find_spec(m) is None for m in ("shapely", "scipy")),
+                    reason="hides one installed extra at a time")
 @pytest.mark.parametrize("missing, extra", [("shapely", "spatial"), ("scipy", "modal")])
 def test_a_command_without_its_extra_is_one_line(tmp_path, missing, extra):
     # As in a venv with foilkit's core alone: the import of the extra's package fails.

@@ -30,6 +30,7 @@ import numpy as np
 
 from bench.foil_tasks import GENERATORS
 from foilkit import FOIL, Task
+from foilkit.fileio import atomic_write
 
 # CPU seconds of the solver-based system on comparable tasks (data/reference.md).
 SOLVER = {"grandparent": 0.9, "ancestor": 3.1, "path": 1.3, "eastbound": 1.1, "zendo": 1.7}
@@ -271,7 +272,7 @@ def main(argv: list[str] | None = None) -> int:
     print(text)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(text)
+        atomic_write(args.out, text)
     return 0
 
 

@@ -21,6 +21,7 @@ from pathlib import Path
 from bench.foil import flip_labels, machine
 from bench.foil_tasks import ancestor, path
 from foilkit import FOIL
+from foilkit.fileio import atomic_write
 
 TASKS = {"ancestor": ancestor, "path": path}
 # A test task comes from a seed no training task uses.
@@ -63,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     pstats.Stats(profile, stream=text).sort_stats("cumulative").print_stats(15)
     lines += ["", f"## Profile of the slowest run ({name}, {cpu:.2f} s CPU)", "", "```text",
               *[line for line in text.getvalue().splitlines() if line.strip()][:30], "```", ""]
-    args.out.write_text("\n".join(lines), encoding="utf-8")
+    atomic_write(args.out, "\n".join(lines))
     print(f"wrote {args.out}")
     return 0
 

@@ -24,6 +24,7 @@ from pathlib import Path
 
 from bench.foil import SHARED_DATA, flip_labels, machine, table
 from foilkit import FOIL, Task
+from foilkit.fileio import atomic_write
 from foilkit.learning.task import read_tasks
 
 DEVELOPMENT = {"trains1", "zendo1", "iggp-rps-next-score", "qs44"}
@@ -150,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
         + ".",
         "",
     ]
-    args.out.write_text("\n".join(lines), encoding="utf-8")
+    atomic_write(args.out, "\n".join(lines))
     print(f"wrote {args.out}")
     return 0
 

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from foilkit.fileio import atomic_write
 from modal.baseline_classifiers import (
     NearestNeighbourModeClassifier,
     SVMModeClassifier,
@@ -316,7 +317,7 @@ def main(argv: list[str] | None = None) -> int:
     text = "\n".join(lines)
     print(text)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(text)
+    atomic_write(args.out, text)
     return 0
 
 

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from foilkit.fileio import atomic_write
 from modal import ModalModel, error_ratio
 from modal.model import dataset_facts
 from spatial import physics
@@ -152,7 +153,7 @@ def run() -> None:
         ]
         print(f"{target} done", file=sys.stderr)
     lines += table + ["", "Targets:", "", *verdicts, ""]
-    Path(args.out).write_text("\n".join(lines))
+    atomic_write(Path(args.out), "\n".join(lines))
     print(f"wrote {args.out}", file=sys.stderr)
 
 

@@ -47,6 +47,7 @@ from bench.peer_systems import (
 )
 from bench.prolog_score import SWIPL, Score, examples_of, score, test_examples_of
 from foilkit.errors import FoilkitError
+from foilkit.fileio import atomic_write
 from foilkit.language.parser import parse_program
 from foilkit.learning.foil6_writer import write_foil6
 from foilkit.learning.task import Task, read_tasks
@@ -541,7 +542,7 @@ def main(argv: list[str] | None = None) -> int:
     print(text)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(text)
+        atomic_write(args.out, text)
     return 0
 
 

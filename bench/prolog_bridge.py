@@ -20,6 +20,8 @@ import time
 from datetime import date
 from pathlib import Path
 
+from foilkit.fileio import atomic_write
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results" / "prolog_bridge.md"
 N = 10_000
@@ -120,7 +122,7 @@ def main() -> None:
         "|---|---|---|---|---|---|",
     ]
     lines += [f"| {k} | {n} | {w:.3f} | {c:.3f} | {r:,.0f} | {a} |" for k, n, w, c, r, a in rows]
-    RESULTS.write_text("\n".join(lines) + "\n")
+    atomic_write(RESULTS, "\n".join(lines) + "\n")
     print(f"wrote {RESULTS}")
 
 

@@ -27,6 +27,8 @@ import time
 from datetime import date
 from pathlib import Path
 
+from foilkit.fileio import atomic_write
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results" / "prolog_tasks.md"
 DEFAULT = Path.home() / ".cache" / "foilkit-peers" / "popper-examples" / "examples"
@@ -140,7 +142,7 @@ def main(argv: list[str]) -> None:
             correct = "correct on all its examples" if no_mdl["accuracy"] == 1.0 else (
                 f"training accuracy {no_mdl['accuracy']:.3f}")
             lines += [f"### {name}: {correct}", "", "```prolog", no_mdl["theory"], "```", ""]
-    RESULTS.write_text("\n".join(lines) + "\n")
+    atomic_write(RESULTS, "\n".join(lines) + "\n")
     print(f"wrote {RESULTS}")
 
 

@@ -32,6 +32,8 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
+from foilkit.fileio import atomic_write
+
 TARGET_SECONDS = 30 * 60
 READING = "## Reading"
 
@@ -296,7 +298,7 @@ def main(argv: list[str] | None = None) -> int:
                 shutil.copyfile(first / fig, args.figures / fig)
         text = report(command, runs, load_start, [n for n in names if n not in runs],
                       "development" if args.development else "held-out")
-        args.results.write_text(text + ("\n" + reading if reading else ""))
+        atomic_write(args.results, text + ("\n" + reading if reading else ""))
         print(text)
         return 0
     for i, name in enumerate(names):
@@ -314,7 +316,7 @@ def main(argv: list[str] | None = None) -> int:
         text = report(command, runs, load_start, names[i + 1:],
                       "development" if args.development else "held-out")
         args.results.parent.mkdir(parents=True, exist_ok=True)
-        args.results.write_text(text + ("\n" + reading if reading else ""))
+        atomic_write(args.results, text + ("\n" + reading if reading else ""))
         print(f"set {name}: {time.perf_counter() - started:.0f} s; wrote {args.results}",
               flush=True)
     print(args.results.read_text())

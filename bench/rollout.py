@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from foilkit.fileio import atomic_write
 from modal import Dynamics
 from spatial import PREDICATES, block_facts
 from spatial.physics import CONSTANTS, HELDOUT, TRAIN_SEEDS, fingerprint, generate
@@ -243,7 +244,7 @@ def run() -> None:
         lines.append(f"- {label}, seed {seed}: {s['first_off']}")
     lines += ["", f"The learned dynamics ({runs[-1][0]}):", "", "```", str(dynamics), "```",
               ""]
-    Path(args.out).write_text("\n".join(lines))
+    atomic_write(Path(args.out), "\n".join(lines))
     print(f"wrote {args.out}", file=sys.stderr)
 
 

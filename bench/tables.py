@@ -36,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from foilkit.fileio import atomic_write
+
 ROOT = Path(__file__).resolve().parent.parent
 NODES = 100_000
 
@@ -209,7 +211,7 @@ def main(argv: list[str] | None = None) -> None:
             print(line, flush=True)
             lines.append(line)
     lines += ["", f"Load average at the end: {os.getloadavg()[0]:.1f}.", ""]
-    Path(args.out).write_text("\n".join(lines), encoding="utf-8")
+    atomic_write(Path(args.out), "\n".join(lines))
     print(f"wrote {args.out}")
 
 

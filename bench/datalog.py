@@ -493,6 +493,8 @@ def main(argv: list[str] | None = None) -> int:
     import argparse
     import shutil
 
+    from foilkit.fileio import atomic_write
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="+", choices=sorted(_workloads()), help="workloads")
     parser.add_argument(
@@ -516,7 +518,8 @@ def main(argv: list[str] | None = None) -> int:
         lines = table + [f"- problem: {p}" for p in problems]
         if args.out:
             command = " ".join(["python -m bench.datalog", *argv])
-            args.out.write_text(
+            atomic_write(
+                args.out,
                 "\n".join(
                     [
                         "# Datalog, some workloads",
@@ -578,7 +581,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         report.append(f"- failed: {conf}")
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text("\n".join(report) + "\n")
+    atomic_write(RESULTS, "\n".join(report) + "\n")
     print("\n".join(report))
     return 0
 

@@ -423,3 +423,35 @@ def test_unsafe_bk_rule_is_a_datalog_error_naming_the_file(tmp_path, monkeypatch
     monkeypatch.setenv("FOILKIT_SWIPL", "")
     with pytest.raises(DatalogError, match="bk.pl"):
         Task.from_directory(make_task(tmp_path, bk=BK + "odd(X) :- \\+ parent(X,Y).\n"))
+
+
+# Popper's robots-linear/exs.pl as it is: SWI-Prolog skips a first line starting with '#'.
+ROBOTS_EXS = (
+    "#T1\npos(f(w(0,0),w(5,0))).\nneg(f(w(0,0),w(1,0))).\nneg(f(w(1,0),w(0,0))).\n"
+)
+
+
+def test_first_line_starting_with_hash_is_skipped_as_swi_prolog_does(tmp_path):
+    task = Task.from_directory(make_task(tmp_path, bk="right(w(0,0),w(1,0)).\n", exs=ROBOTS_EXS))
+    assert (task.target, task.arity) == ("f", 2)
+    assert [str(v) for v in task.pos[0]] == ["w(0,0)", "w(5,0)"]
+    assert len(task.neg) == 2 and task.warnings == []
+
+
+def test_hash_lines_keep_line_numbers_and_only_the_first_is_skipped(tmp_path):
+    for name, text, line in [("exs.pl", ROBOTS_EXS + "pos(f(a b)).\n", 5),
+                             ("exs.pl", "\ufeff" + ROBOTS_EXS + "#T2\n", 5),
+                             ("bk.pl", "#!/usr/bin/env swipl\nright(a,b).\nright(a b).\n", 3),
+                             ("bias.pl", "# bias\nhead_pred(f,2).\nhead_pred(f 2).\n", 3)]:
+        root = make_task(tmp_path / f"{name}{line}{len(text)}", bk="right(a,b).\n",
+                         exs=ROBOTS_EXS)
+        (root / name).write_text(text, encoding="utf-8")
+        with pytest.raises(foilkit.FoilkitError, match=rf"{name}:{line}:"):
+            Task.from_directory(root)
+
+
+def test_bk_and_bias_first_line_starting_with_hash_is_skipped(tmp_path):
+    root = make_task(tmp_path, bk="#!/usr/bin/env swipl\n" + BK, bias="# bias\n" + (
+        "head_pred(grandparent,2).\nbody_pred(parent,2).\n"))
+    task = Task.from_directory(root)
+    assert task.body_preds == [("parent", 2)] and ("parent", 2) in task.background.predicates()

@@ -21,10 +21,10 @@ from pathlib import Path
 
 from ..errors import DatalogError, ParseError, TaskError
 from ..facts.factbase import FactBase
-from ..fileio import read_text
 from ..language.statements import line_of, neck, statements
 from ..language.terms import COMPARISONS, Clause, Directive, Program, ground_value
 from ..messages import count, listing
+from .prolog_file import read_prolog_file
 
 Key = tuple[str, int]
 # Datalog errors of rules that are Datalog but unsafe: without Prolog they stay errors.
@@ -48,7 +48,7 @@ def read_background(path: Path, warnings: list[str], bias=None) -> FactBase:
     """The fact base of `bk.pl`; Prolog-only predicates become external relations."""
     from ..language.parser import parse_program
 
-    text = read_text(path, error=TaskError)
+    text = read_prolog_file(path)
     facts = FactBase()
     try:
         program = parse_program(text, filename=str(path), facts=facts)

@@ -74,10 +74,10 @@ def _shorten(text: str) -> str:
 
 def read_bias(path: str | Path) -> Bias:
     """Read a `bias.pl` file (errors and warnings name it)."""
-    from ..fileio import read_text
+    from .prolog_file import read_prolog_file
 
     path = Path(path)
-    return parse_bias(read_text(path, error=TaskError), filename=str(path))
+    return parse_bias(read_prolog_file(path), filename=str(path))
 
 
 def parse_bias(text: str, filename: str = "bias.pl") -> Bias:

@@ -15,7 +15,6 @@ from typing import TYPE_CHECKING, TypeVar
 
 from ..errors import FoilkitError, TaskError
 from ..facts.factbase import FactBase, SymbolTable
-from ..fileio import read_text
 from ..language.parser import parse_program
 from ..language.statements import line_of, statements
 from ..language.terms import Clause, Compound, Const, ground_value
@@ -23,6 +22,7 @@ from ..messages import SHOWN, count, format_example, format_keys, listing
 from .background import read_background
 from .bias import apply_bias, read_bias
 from .foil6 import read_foil6
+from .prolog_file import read_prolog_file
 
 if TYPE_CHECKING:
     from .bias import Bias
@@ -136,7 +136,7 @@ class _Examples:
 
 
 def _read_examples(path: Path) -> _Examples:
-    text = read_text(path, error=TaskError)
+    text = read_prolog_file(path)
     lines = text.split("\n")
     wrapped = {"pos": [""] * len(lines), "neg": [""] * len(lines)}
     rest = list(lines)

@@ -171,6 +171,11 @@ def baselines(name: str, data: dict) -> list[str]:
     for clf, r in point["classifiers"].items():
         lines.append(f"| {clf} | {_n(r['vx']['all'])} | {_n(r['vx']['hard'])} | "
                      f"{_n(r['vy']['all'])} |")
+    budget = data["baselines"].get("svm_budget")
+    if budget:
+        from modal.report import svm_budget_sentence
+
+        lines += ["", svm_budget_sentence(budget)]
     return lines
 
 

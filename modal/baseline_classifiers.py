@@ -13,6 +13,7 @@ whose function predicts it best (:func:`true_modes`). scikit-learn (the
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -39,6 +40,39 @@ def true_modes(candidates: object, y: object) -> np.ndarray:
     if bad.size:
         raise ModalError(f"y holds a non-finite value at row {bad[0]}")
     return np.argmin(np.abs(cand - target[:, None]), axis=1)
+
+
+def stratified_rows(labels: object, size: int, seed: int = 0) -> np.ndarray:
+    """At most `size` row indices (sorted), each label's share kept: a seeded stratified sample.
+
+    Each label gets its proportional share (largest remainders get the rows left over) and
+    at least one row, so a rare mode is not sampled away; all rows when there are no more
+    than `size`.
+
+    >>> stratified_rows([0] * 8 + [1] * 2, 5, seed=0).size
+    5
+    >>> np.bincount(np.array([0] * 8 + [1] * 2)[stratified_rows([0] * 8 + [1] * 2, 5)]).tolist()
+    [4, 1]
+    """
+    labels = np.asarray(labels)
+    n = labels.shape[0]
+    if size >= n:
+        return np.arange(n)
+    _, inverse, counts = np.unique(labels, return_inverse=True, return_counts=True)
+    share = counts * size / n
+    take = np.maximum(np.floor(share).astype(np.int64), 1)
+    fraction = share - np.floor(share)
+    while take.sum() < size:
+        room = np.flatnonzero(take < counts)
+        c = room[np.argmax(fraction[room])]
+        take[c] += 1
+        fraction[c] = -1.0
+    while take.sum() > size:  # more labels than rows at one each: the largest give way
+        take[np.argmax(take)] -= 1
+    rng = np.random.default_rng(seed)
+    rows = [rng.choice(np.flatnonzero(inverse == c), k, replace=False)
+            for c, k in enumerate(take) if k]
+    return np.sort(np.concatenate(rows))
 
 
 def _as_modes(modes: object, n: int) -> np.ndarray:
@@ -107,9 +141,12 @@ class SVMModeClassifier(_StateModeClassifier):
 
     Columns are standardised, then ``SVC(kernel="poly", degree=2,
     coef0=coef0)``: with ``coef0=1`` the kernel ``(gamma x.x' + 1)^2`` holds
-    the linear as well as the quadratic terms. ``max_train`` caps the training
-    rows by a seeded random sample (kernel SVMs grow quadratically or worse in
-    the rows); ``None`` uses them all.
+    the linear as well as the quadratic terms. Kernel SVMs grow quadratically or
+    worse in the rows, and libsvm's solver has no iteration limit of its own:
+    ``max_train`` caps the training rows by a seeded stratified sample
+    (:func:`stratified_rows`) and ``max_iter`` caps the solver's iterations per
+    pair of modes; ``None`` leaves either unbounded. ``converged_`` says whether
+    every pair's solver finished before ``max_iter``.
     """
 
     def __init__(
@@ -121,6 +158,7 @@ class SVMModeClassifier(_StateModeClassifier):
         center: tuple[int, int] | None = None,
         positions: Sequence[tuple[int, int]] = (),
         max_train: int | None = None,
+        max_iter: int | None = None,
         cache_size: float = 500.0,
         seed: int = 0,
     ) -> None:
@@ -131,6 +169,7 @@ class SVMModeClassifier(_StateModeClassifier):
         self.center = center
         self.positions = positions
         self.max_train = max_train
+        self.max_iter = max_iter
         self.cache_size = cache_size
         self.seed = seed
 
@@ -138,16 +177,27 @@ class SVMModeClassifier(_StateModeClassifier):
         return f"SVMModeClassifier(C={self.C!r}, degree={self.degree!r}, coef0={self.coef0!r})"
 
     def _check_params(self) -> None:
-        if self.max_train is not None and (
-            not isinstance(self.max_train, int | np.integer) or self.max_train < 1
-        ):
-            raise ModalError(f"max_train must be a positive int or None, got {self.max_train!r}")
+        for name in ("max_train", "max_iter"):
+            value = getattr(self, name)
+            if value is not None and (
+                isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1
+            ):
+                raise ModalError(f"{name} must be a positive int or None, got {value!r}")
 
     def _training_rows(self, Z: np.ndarray, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        if self.max_train is None or Z.shape[0] <= self.max_train:
+        if self.max_train is None:
             return Z, labels
-        rows = np.sort(np.random.default_rng(self.seed).choice(Z.shape[0], self.max_train, False))
+        rows = stratified_rows(labels, self.max_train, self.seed)
         return Z[rows], labels[rows]
+
+    def fit(self, X: object, modes: object) -> SVMModeClassifier:
+        """As for every mode classifier; also sets ``converged_``."""
+        with warnings.catch_warnings():
+            # Stopping at max_iter is what it is for; converged_ records it.
+            warnings.filterwarnings("ignore", message="Solver terminated early")
+            super().fit(X, modes)
+        self.converged_ = svm_converged(self.estimator_, self.max_iter)
+        return self
 
     def _make_estimator(self):
         from sklearn.pipeline import make_pipeline
@@ -162,10 +212,22 @@ class SVMModeClassifier(_StateModeClassifier):
                 coef0=self.coef0,
                 gamma=self.gamma,
                 C=self.C,
+                max_iter=-1 if self.max_iter is None else self.max_iter,
                 cache_size=self.cache_size,
                 random_state=self.seed,
             ),
         )
+
+
+def svm_converged(estimator: object | None, max_iter: int | None) -> bool:
+    """Whether a fitted SVC (or a pipeline ending in one) stopped before `max_iter` in every pair.
+
+    None (no estimator: a single mode) counts as converged.
+    """
+    if estimator is None or max_iter is None:
+        return True
+    svc = estimator[-1] if hasattr(estimator, "steps") else estimator
+    return bool(np.all(np.asarray(svc.n_iter_) < max_iter))
 
 
 class NearestNeighbourModeClassifier(_StateModeClassifier):

@@ -30,6 +30,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from modal.baseline_classifiers import stratified_rows, svm_converged
 from modal.baselines import as_state_matrix
 from modal.errors import ModalError, NotFittedError
 
@@ -191,18 +192,22 @@ class TunedModeClassifier:
     distance-weighted k nearest neighbours, k in `k_grid`. Tuned by
     `folds`-fold cross-validation over `groups` (the training blocks, so a
     block is never both fitted and scored) on at most `max_train` rows
-    (seeded sample), scored by balanced accuracy; then refitted on those rows.
+    (seeded stratified sample), scored by balanced accuracy; then refitted on
+    those rows. `max_iter` caps each SVM solver's iterations per pair of modes
+    (None: no cap); `converged_` says whether the refitted SVM stopped before it.
     """
 
     def __init__(self, kind: str = "rbf", C_grid: Sequence[float] = (1.0, 10.0, 100.0),
                  gamma_grid: Sequence[float] = (1.0, 10.0), k_grid: Sequence[int] = (1, 3, 5, 9),
-                 folds: int = 3, max_train: int = 6000, seed: int = 0) -> None:
+                 folds: int = 3, max_train: int = 6000, max_iter: int | None = None,
+                 seed: int = 0) -> None:
         self.kind = kind
         self.C_grid = C_grid
         self.gamma_grid = gamma_grid
         self.k_grid = k_grid
         self.folds = folds
         self.max_train = max_train
+        self.max_iter = max_iter
         self.seed = seed
 
     def fit(self, X: object, modes: object, groups: object, F: object | None = None
@@ -222,10 +227,9 @@ class TunedModeClassifier:
             raise ModalError(f"modes and groups must hold one value per row ({Z.shape[0]})")
         self.n_features_in_ = Z.shape[1]
         self.classes_ = np.unique(labels)
-        if Z.shape[0] > self.max_train:
-            rows = np.sort(np.random.default_rng(self.seed).choice(Z.shape[0], self.max_train,
-                                                                   replace=False))
-            Z, labels, groups = Z[rows], labels[rows], groups[rows]
+        self.converged_ = True
+        rows = stratified_rows(labels, self.max_train, self.seed)
+        Z, labels, groups = Z[rows], labels[rows], groups[rows]
         if self.classes_.size == 1:
             self.estimator_ = None
             return self
@@ -233,6 +237,7 @@ class TunedModeClassifier:
             scale = 1.0 / Z.shape[1]  # "scale" on standardised columns
             pipe = Pipeline([("scale", StandardScaler()),
                              ("clf", SVC(kernel="rbf", class_weight="balanced",
+                                         max_iter=-1 if self.max_iter is None else self.max_iter,
                                          random_state=self.seed))])
             grid = {"clf__C": list(self.C_grid),
                     "clf__gamma": [g * scale for g in self.gamma_grid]}
@@ -242,17 +247,23 @@ class TunedModeClassifier:
             grid = {"clf__n_neighbors": [k for k in self.k_grid if k <= Z.shape[0]] or [1]}
         n_groups = len(np.unique(groups))
         if n_groups < 2:
-            self.estimator_ = pipe.fit(Z, labels)
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message="Solver terminated early")
+                self.estimator_ = pipe.fit(Z, labels)
             self.best_params_ = None
-            return self
-        search = GridSearchCV(pipe, grid, cv=GroupKFold(min(self.folds, n_groups)),
-                              scoring="balanced_accuracy", n_jobs=1, error_score=0.0)
-        with np.errstate(all="ignore"), warnings.catch_warnings():
-            # A fold may hold one mode only; its fits fail and score 0 (error_score).
-            warnings.simplefilter("ignore")
-            search.fit(Z, labels, groups=groups)
-        self.estimator_ = search.best_estimator_
-        self.best_params_ = {k.removeprefix("clf__"): v for k, v in search.best_params_.items()}
+        else:
+            search = GridSearchCV(pipe, grid, cv=GroupKFold(min(self.folds, n_groups)),
+                                  scoring="balanced_accuracy", n_jobs=1, error_score=0.0)
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                # A fold may hold one mode only; its fits fail and score 0 (error_score).
+                # A fit stopped at max_iter scores as it is; converged_ records the refit.
+                warnings.simplefilter("ignore")
+                search.fit(Z, labels, groups=groups)
+            self.estimator_ = search.best_estimator_
+            self.best_params_ = {k.removeprefix("clf__"): v
+                                 for k, v in search.best_params_.items()}
+        if self.kind == "rbf":
+            self.converged_ = svm_converged(self.estimator_, self.max_iter)
         return self
 
     def predict(self, X: object, F: object | None = None) -> np.ndarray:

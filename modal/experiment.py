@@ -70,7 +70,15 @@ Chosen on the development seeds (`spatial.physics.DEVELOPMENT_SEEDS`)."""
 
 @dataclass(frozen=True)
 class Settings:
-    """Everything that decides a run. `points` are training-block counts on the curve."""
+    """Everything that decides a run. `points` are training-block counts on the curve.
+
+    `svm_max_train` and `svm_max_iter` bound every SVM baseline's training (a seeded
+    stratified sample of at most that many rows; libsvm's iterations per pair of modes):
+    unbounded, held-out sets B and C each stalled inside libsvm for over 1,600 s CPU.
+    6,000 rows keep the whole kernel matrix in the solver's cache; on the development
+    seeds no SVM fit at that size needed more than 4,600 iterations, so the iteration cap
+    stops only a solver that would not converge (results count the fits it stopped).
+    """
 
     train_seeds: tuple[int, ...] = (0, 1, 2)
     test_seeds: tuple[int, ...] = (100, 101, 102)
@@ -80,7 +88,8 @@ class Settings:
     points: tuple[int, ...] = (1, 2, 5, 10, 20, 40, 80, 120)
     seed: int = 0
     lwr_k: int = 300
-    svm_max_train: int | None = None
+    svm_max_train: int | None = 6000
+    svm_max_iter: int | None = 50_000
     model_params: Mapping[str, Any] = field(default_factory=lambda: dict(MODEL_PARAMS))
     name: str = "full"
 
@@ -313,17 +322,20 @@ def _classifier_task(kind: str, model: str, key: tuple[int, ...]) -> dict[str, A
     if kind == "svm":
         clf = SVMModeClassifier(
             center=ctx.center, positions=ctx.positions, max_train=ctx.settings.svm_max_train,
-            seed=ctx.settings.seed,
+            max_iter=ctx.settings.svm_max_iter, seed=ctx.settings.seed,
         )
     else:
         clf = NearestNeighbourModeClassifier(center=ctx.center, positions=ctx.positions)
     fit_w, fit_c, _ = _timed(lambda: clf.fit(train.states, modes))
     pred_w, pred_c, picks = _timed(lambda: clf.predict(ctx.test.states))
     right = correct_picks(ctx.candidates["test"][model], ctx.y("test", model), picks)
-    return {
+    out = {
         "accuracy": _accuracies(ctx, model, right),
         "time": {f"{kind} fit": (fit_w, fit_c), f"{kind} predict": (pred_w, pred_c)},
     }
+    if kind == "svm":
+        out["svm fit"] = {"rows": len(train), "converged": clf.converged_}
+    return out
 
 
 def _accuracies(ctx: Context, model: str, right: np.ndarray) -> dict[str, float]:
@@ -536,7 +548,8 @@ def run(
     done.update(_execute(ctx, more, jobs, progress))
     results = _collect(ctx, keys, done, has_model)
     results.baselines = {"strongest": {k: eb.label(*v) for k, v in best.items()},
-                         "last_point": eb.summary(done, keys[0][-1])}
+                         "last_point": eb.summary(done, keys[0][-1]),
+                         "svm_budget": eb.svm_budget(done, settings)}
     for m in MODELS:
         results.raw[f"ratio_{m}"]["best"] = [
             [done["preg", (*best[f"reg {m}"], k)]["ratio"][m] for k in row] for row in keys]

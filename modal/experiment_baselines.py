@@ -133,23 +133,40 @@ def classifier_task(kind: str, facts: bool, model: str, key: tuple[int, ...]) ->
     modes = ctx.true["train", model][rows]
 
     def fit_predict() -> tuple[np.ndarray, Any]:
+        cap = {"max_train": ctx.settings.svm_max_train, "max_iter": ctx.settings.svm_max_iter}
         if kind in ("rbf", "knn"):
-            clf = TunedModeClassifier(kind, seed=ctx.settings.seed)
+            clf = TunedModeClassifier(kind, seed=ctx.settings.seed,
+                                      **(cap if kind == "rbf" else {}))
             clf.fit(Xtr, modes, ctx.train.block[rows], Ftr)
-            return clf.predict(Xte, Fte), clf.best_params_ if clf.estimator_ else None
+            return clf, clf.predict(Xte, Fte), clf.best_params_ if clf.estimator_ else None
         A, B = (Xtr, Xte) if Ftr is None else (np.hstack([Xtr, Ftr]), np.hstack([Xte, Fte]))
         if kind == "svm":
-            clf = SVMModeClassifier(max_train=ctx.settings.svm_max_train, seed=ctx.settings.seed)
+            clf = SVMModeClassifier(**cap, seed=ctx.settings.seed)
         elif kind == "1nn":
             clf = NearestNeighbourModeClassifier()
         else:
             raise ValueError(f"unknown classifier {kind!r}")
-        return clf.fit(A, modes).predict(B), None
+        return clf, clf.fit(A, modes).predict(B), None
 
-    t, (picks, params) = _timed(fit_predict)
+    t, (clf, picks, params) = _timed(fit_predict)
     right = correct_picks(ctx.candidates["test"][model], ctx.y("test", model), picks)
-    return {"accuracy": _accuracies(ctx, model, right), "params": params,
-            "time": {f"{label(kind, facts)} ({model})": t}}
+    out = {"accuracy": _accuracies(ctx, model, right), "params": params,
+           "time": {f"{label(kind, facts)} ({model})": t}}
+    if kind in ("svm", "rbf"):
+        out["svm fit"] = {"rows": len(rows), "converged": clf.converged_}
+    return out
+
+
+def svm_budget(done: dict, settings: Any) -> dict[str, Any]:
+    """The SVM baselines' training bound and how often it bit: fits sampled, fits stopped."""
+    fits = [r["svm fit"] for r in done.values() if "svm fit" in r]
+    cap = settings.svm_max_train
+    return {
+        "max_train": cap, "max_iter": settings.svm_max_iter, "fits": len(fits),
+        "sampled": sum(cap is not None and f["rows"] > cap for f in fits),
+        "stopped_at_max_iter": sum(not f["converged"] for f in fits),
+        "most_rows": max((f["rows"] for f in fits), default=0),
+    }
 
 
 def last_point_tasks(key: tuple[int, ...]) -> list[tuple[str, tuple]]:

@@ -372,6 +372,8 @@ def _baselines_section(data: Mapping[str, Any], available: bool, last: int) -> l
         lines.append(f"| {name} | {_num(r['vx']['all'])} | {_num(r['vx']['hard'])} | "
                      f"{_num(r['vy']['all'])} |")
     fig5, fig6 = data["fig5"], data["fig6"]
+    if base.get("svm_budget"):
+        lines += ["", svm_budget_sentence(base["svm_budget"])]
     lines += ["", f"Strongest regressor: {best['reg vx']} (vx), {best['reg vy']} (vy); "
               f"strongest classifier: {best['clf vx']} (vx Hard), {best['clf vy']} (vy); "
               "Figures 5 and 6 draw them beside the paper's baselines."]
@@ -390,6 +392,18 @@ def _baselines_section(data: Mapping[str, Any], available: bool, last: int) -> l
                   "model's worst order: the relational facts are what matters, and the modal "
                   "model turns them into exact modes selected by readable rules."]
     return lines + [""]
+
+
+def svm_budget_sentence(budget: Mapping[str, Any]) -> str:
+    """What bounded the SVM baselines' training, and how often the bound bit."""
+    rows = ("all training rows" if budget["max_train"] is None else
+            f"a seeded stratified sample of at most {budget['max_train']:,} training rows")
+    iters = ("no iteration limit" if budget["max_iter"] is None else
+             f"at most {budget['max_iter']:,} libsvm iterations per pair of modes")
+    return (f"The SVMs (quadratic and RBF, with and without facts) are trained on {rows} "
+            f"with {iters}: of their {budget['fits']} fits, {budget['sampled']} were given "
+            f"more rows than the cap (at most {budget['most_rows']:,}) and were sampled, and "
+            f"{budget['stopped_at_max_iter']} stopped at the iteration limit.")
 
 
 def _factor_of(baseline: float, model: float) -> str:

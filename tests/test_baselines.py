@@ -1,9 +1,12 @@
+import warnings
+
 import numpy as np
 import pytest
 
 from modal.baseline_classifiers import (
     NearestNeighbourModeClassifier,
     SVMModeClassifier,
+    stratified_rows,
     true_modes,
 )
 from modal.baselines import LocallyWeightedRegression, NoChange, center_on
@@ -288,6 +291,43 @@ def test_svm_subsample_is_seeded():
     assert np.array_equal(a, b)
     with pytest.raises(ModalError, match="max_train"):
         SVMModeClassifier(max_train=0).fit(X, ring_modes(X))
+
+
+def test_stratified_rows_keep_each_modes_share_and_every_mode():
+    labels = np.repeat([0, 1, 2], [900, 97, 3])
+    rows = stratified_rows(labels, 100, seed=4)
+    assert rows.size == 100 and np.array_equal(rows, np.unique(rows))
+    # Shares 90 / 9.7 / 0.3: the rare mode keeps one row, the largest remainder the last.
+    assert np.bincount(labels[rows]).tolist() == [90, 9, 1]
+    assert np.array_equal(rows, stratified_rows(labels, 100, seed=4))
+    assert not np.array_equal(rows, stratified_rows(labels, 100, seed=5))
+    assert np.array_equal(stratified_rows(labels, 5000), np.arange(1000))
+    # More modes than rows: one row each for as many as fit.
+    assert stratified_rows(np.arange(10), 4).size == 4
+
+
+def test_svm_training_is_capped_in_rows_and_iterations():
+    rng = np.random.default_rng(11)
+    X = scenes(rng, 3000)
+    modes = ring_modes(X)
+    capped = SVMModeClassifier(max_train=500, seed=2).fit(X, modes)
+    svc = capped.estimator_[-1]
+    assert svc.shape_fit_[0] == 500
+    share = (modes == 7).mean()
+    kept = (modes[stratified_rows(modes, 500, seed=2)] == 7).mean()
+    assert abs(kept - share) < 1 / 500 + 1e-12
+    assert capped.converged_
+    # Random labels: the solver cannot converge in 20 iterations, so it stops there, silently.
+    noisy = rng.integers(0, 2, 3000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        stopped = SVMModeClassifier(max_train=500, max_iter=20).fit(X, noisy)
+    assert not stopped.converged_
+    assert (stopped.estimator_[-1].n_iter_ == 20).all()
+    assert stopped.predict(X[:5]).shape == (5,)
+    for bad in (0, True, 2.5):
+        with pytest.raises(ModalError, match="max_iter"):
+            SVMModeClassifier(max_iter=bad).fit(X, modes)
 
 
 @pytest.mark.parametrize("cls", [SVMModeClassifier, NearestNeighbourModeClassifier])

@@ -79,6 +79,20 @@ def test_tuned_classifiers_learn_the_contact_from_the_facts(kind):
     assert set(clf.best_params_) == ({"C", "gamma"} if kind == "rbf" else {"n_neighbors"})
 
 
+def test_tuned_rbf_is_capped_in_rows_and_iterations():
+    X, _, facts, touch = bouncing(n=600, seed=3)
+    F = FactEncoder().fit_transform(facts)
+    groups = np.arange(len(X)) // 60
+    clf = TunedModeClassifier("rbf", C_grid=(1.0,), gamma_grid=(1.0,), max_train=200,
+                              seed=1).fit(X, touch.astype(int), groups, F)
+    svc = clf.estimator_[-1]
+    assert svc.shape_fit_[0] == 200 and clf.converged_
+    assert (clf.predict(X, F) == touch).mean() > 0.95
+    stopped = TunedModeClassifier("rbf", C_grid=(1.0,), gamma_grid=(1.0,), max_train=200,
+                                  max_iter=3).fit(X, touch.astype(int), groups, F)
+    assert not stopped.converged_ and (stopped.estimator_[-1].n_iter_ == 3).all()
+
+
 def test_tuned_classifier_bad_input():
     X, _, _, touch = bouncing(n=50)
     with pytest.raises(ModalError, match="kind"):

@@ -75,6 +75,11 @@ def test_results_json_schema(tiny_run):
     assert len(orders) == Settings.tiny().orders
     assert all(sorted(o) == sorted(orders[0]) for o in orders)
     assert data["timing"]["parts"]["lwr predict"]["cpu"] > 0
+    budget = data["baselines"]["svm_budget"]
+    assert (budget["max_train"], budget["max_iter"]) == (6000, 50_000)
+    # Figure 6's SVM per curve point and model, plus the four quadratic and RBF variants.
+    assert budget["fits"] >= 2 * len(blocks) + 8
+    assert budget["sampled"] == 0 and budget["most_rows"] < 6000
 
 
 def test_table1_rows(tiny_run):

@@ -18,7 +18,8 @@ its own predictions:
 
 - `modal.Dynamics` (the ball's vx and vy as the paper's modal models, its x
   and y learned as modes of the next velocity), facts recomputed from every
-  predicted state, with the settings `DYNAMICS` below;
+  predicted state, with its default settings (`modal.dynamics.MODEL_DEFAULTS`, chosen
+  on the development seeds below);
 - no change: every state stays the start;
 - HistGradientBoosting on raw + facts (scikit-learn): one regressor per
   velocity, of the change vx' - vx (vy' - vy), on the raw state and one 0/1
@@ -47,20 +48,10 @@ import numpy as np
 
 from foilkit.fileio import atomic_write
 from modal import Dynamics
+from modal.dynamics import MODEL_DEFAULTS
 from spatial import PREDICATES, block_facts
 from spatial.physics import CONSTANTS, HELDOUT, TRAIN_SEEDS, fingerprint, generate
 
-DYNAMICS: dict = {"model_params": {"lda_fp_rate": 0.001, "decision": "sparse"}}
-"""`Dynamics` hyper-parameters used here, chosen on the development seeds (train 0-2; test
-201, 202, 100: mean position error at 1,000 steps in mm and blocks exact): the defaults
-0.229 / 30, 0.459 / 32, 0.222 / 30; lda_fp_rate 0.001 with the LDAs' midpoint decision
-(the previous setting) 0.117 / 32, 0.122 / 33, 0.131 / 32; with the sparse decision
-instead 0.002 / 39, 0.000 / 40, 0.000 / 40, taken. The misses of the midpoint setting
-were the LDA of a wall (or box side) contact: slow approaches (|vx| 0.011-0.02, slower
-than any training bounce) fell on the wrong side of a threshold at the midpoint of the
-projected means, and the direction took in vy (`lda[vx - 0.3*vy > 0.0179]`), which
-called a fast fall while moving away a bounce. `decision="sparse"` keeps vx alone there
-(`modal.lda`) and puts the threshold in the gap between approach and departure."""
 DEVELOPMENT = ((TRAIN_SEEDS, 201), (TRAIN_SEEDS, 202), (TRAIN_SEEDS, 100))
 STEPS = 1000
 EXACT = 1e-6
@@ -202,7 +193,8 @@ def run() -> None:
         + ("Development seeds: tuned on, not held out. " if args.dev else
            "Held-out sets: training on the set's training seeds, testing on its first "
            "test seed. ")
-        + f"Dynamics settings: `{DYNAMICS}`.", "",
+        + f"Dynamics settings: the defaults (`Dynamics()`: every model with "
+        f"`{MODEL_DEFAULTS}` over ModalModel's own).", "",
     ]
     steps = STEPS if not args.quick else 200
     table = ["| seeds | model | mean position error at 100 / 1,000 steps (mm) "
@@ -212,7 +204,7 @@ def run() -> None:
     fits = []
     for label, train_seeds, seed in runs:
         train = generate(list(train_seeds), configs=configs, steps=args.train_steps)
-        fit_dyn, dynamics = cpu(lambda train=train: Dynamics(**DYNAMICS).fit(train))
+        fit_dyn, dynamics = cpu(lambda train=train: Dynamics().fit(train))
         fit_hgb, boosted = cpu(lambda train=train: BoostedVelocities(train.layout).fit(train))
         fits.append(f"{label} (train {list(train_seeds)}, test {seed}): Dynamics "
                     f"{fit_dyn:.1f}, HistGradientBoosting {fit_hgb:.1f}")

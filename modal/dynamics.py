@@ -39,6 +39,18 @@ POSE_TOLERANCES = {"sigma2": 1e-22, "fit_threshold": 1e-10}
 """The segmenter's tolerances for a pose target. A step moves the ball about 1e-5 m,
 under the original's 1e-4 threshold, so with it any function near `x' = x` fits
 every step and is never refitted; positions integrate exactly, to rounding."""
+MODEL_DEFAULTS = {"lda_fp_rate": 0.001, "decision": "sparse"}
+"""`ModalModel` hyper-parameters every model of a `Dynamics` takes unless `model_params`
+says otherwise, chosen on the development seeds (bench/rollout.py's `DEVELOPMENT`: train
+0-2, test 201, 202, 100; mean position error at 1,000 steps in mm / blocks of 40 exact):
+`ModalModel`'s own (the paper's nearest-point LDAs, lda_fp_rate 0.01) 0.229 / 30, 0.459 /
+32, 0.222 / 30; lda_fp_rate 0.001 with the midpoint decision 0.117 / 32, 0.122 / 33,
+0.131 / 32; with the sparse decision instead 0.002 / 39, 0.000 / 40, 0.000 / 40. The
+midpoint setting's misses were a wall (or box side) contact's LDA: slow approaches,
+slower than any training bounce, fell on the wrong side of a threshold at the midpoint of
+the projected means, and the direction took in vy, which called a fast fall while moving
+away a bounce; "sparse" keeps vx alone there (`modal.lda`) and puts the threshold in the
+gap between approach and departure."""
 
 
 class Dynamics(Estimator):
@@ -48,9 +60,11 @@ class Dynamics(Estimator):
 
     - `targets`: "object.property" labels, modeled in this order; every other
       column of the state is carried over unchanged (the static objects).
-    - `model_params`: `ModalModel` hyper-parameters for every target's model.
+    - `model_params`: `ModalModel` hyper-parameters for every target's model,
+      over `MODEL_DEFAULTS` (sparse LDAs, lda_fp_rate 0.001: the settings
+      bench/rollout.py measures).
     - `target_params`: per target, further ones that override those
-      (e.g. {"ball.vx": {"lda_fp_rate": 0.001}}).
+      (e.g. {"ball.vx": {"decision": "nearest"}}).
     - `k`, `seed`, `progress`: as `ModalModel`'s, for every model.
 
     By default a target's model regresses on the non-pose properties of the
@@ -120,7 +134,7 @@ class Dynamics(Estimator):
         from modal.model import ModalModel
 
         targets = _check_targets(self.targets, layout)
-        common = dict(self.model_params or {})
+        common = {**MODEL_DEFAULTS, **(self.model_params or {})}
         per = dict(self.target_params or {})
         unknown = sorted(set(per) - set(targets))
         if unknown:

@@ -13,7 +13,7 @@ from foilkit import FOIL, Task, TaskError, evaluate, parse_program
 from foilkit.commands.examples import find_example
 from foilkit.facts.factbase import FactBase
 from foilkit.language.terms import Atom, Const
-from tests.shared_data import DATA
+from tests.shared_data import DATA, require
 
 ILP = DATA / "ilp"
 FOIL6 = DATA / "foil6"
@@ -313,6 +313,22 @@ def test_variable_depth_limit():
         head = {str(a) for a in clause.head.args}
         # Every variable is the head's or introduced by a literal on head variables only.
         assert len(names - head) <= len(clause.body)
+
+
+def test_unread_determinate_literals_do_not_use_up_max_vars():
+    # iggp-rps-next-score's bias allows 7 variables. Determinate literals added while no
+    # literal gains (every player's score, the other player) named 4 of them before
+    # anything was read, so the clause ran out of variables one literal short (0.849).
+    # Until a later literal reads them they cost nothing; the learned clauses still keep
+    # to 7 variables.
+    task = Task.from_directory(require(DATA / "popper" / "iggp-rps-next-score"))
+    assert task.max_vars == 7
+    theory = FOIL().fit(task).theory_
+    assert theory.score(task)["accuracy"] == 1.0
+    for clause in theory.clauses:
+        names = {str(a) for lit in clause.body for a in lit.atom.args} | {
+            str(a) for a in clause.head.args}
+        assert len(names - {"_"}) <= 7
 
 
 def test_printed_theories_run_as_datalog_programs():

@@ -503,7 +503,7 @@ class Covering:
             return measure_after(problem, [body], examples[active],
                                        self._measure) is not None
 
-        body, choices = list(clause.body), list(clause.choices)
+        body, choices, free = list(clause.body), list(clause.choices), list(clause.free)
         current = errors(body)
         for i in reversed(range(len(body))):
             trial = without_literal(body, i, len(problem.head_types))
@@ -513,8 +513,9 @@ class Covering:
                 break
             score = errors(trial)
             if score <= current and terminates(trial):
-                body, choices, current = trial, choices[:i] + choices[i + 1 :], score
-        clause.body, clause.choices = body, choices
+                body, current = trial, score
+                choices, free = choices[:i] + choices[i + 1 :], free[:i] + free[i + 1 :]
+        clause.body, clause.choices, clause.free = body, choices, free
         return clause
 
     # -- helpers --------------------------------------------------------------

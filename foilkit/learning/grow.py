@@ -37,6 +37,13 @@ _NEAR_TIES = 8
 # Alternatives remembered from one step (FOIL 6's MAXPOSSLIT - 1).
 _ALTS_PER_STEP = 4
 
+# Variables of free determinate literals a clause may hold beyond `max_vars`. Each
+# widens every later candidate enumeration: on qs44, 4 of them learn the exact theory in
+# a quarter of the time that 2 * max_vars takes.
+_FREE_VARS = 4
+# FOIL 6's MAXVARS: the most variables a clause being grown may name.
+_MAX_WIDTH = 52
+
 
 @dataclass
 class Clause:
@@ -51,6 +58,10 @@ class Clause:
     choices: list[int] = field(default_factory=list)
     # Where the theory's recursive literals, this clause's included, all decrease.
     measure: Measure = field(default_factory=Measure)
+    # Per literal: a determinate literal that extended every binding exactly once. It
+    # changes no coverage, so pruning drops it unless a later literal reads one of its
+    # variables; until then its variables do not count against `max_vars`.
+    free: list[bool] = field(default_factory=list)
 
     @property
     def bits(self) -> float:
@@ -58,7 +69,25 @@ class Clause:
 
     def copy(self) -> Clause:
         return Clause(list(self.body), list(self.var_types), list(self.depths), self.table,
-                      list(self.choices), self.measure.copy())
+                      list(self.choices), self.measure.copy(), list(self.free))
+
+    def counted_vars(self, head: int, extra: Lit | None = None) -> int:
+        """The variables the clause keeps once its free literals that nothing reads are
+        dropped, with `extra` added to it: what `max_vars` limits."""
+        starts, width = [], head
+        for lit in self.body:
+            starts.append(width)
+            width += lit.new_vars(width)
+        read = set() if extra is None else {a for a in extra.args if a < width}
+        count = head + (0 if extra is None else extra.new_vars(width))
+        for lit, start, free in zip(reversed(self.body), reversed(starts), reversed(self.free),
+                                    strict=True):
+            introduced = {a for a in lit.args if a >= start} if not lit.negated else set()
+            if free and not introduced & read:
+                continue
+            count += len(introduced)
+            read.update(a for a in lit.args if a < start)
+        return count
 
 
 @dataclass
@@ -110,7 +139,7 @@ class Grower:
     def _extend(self, clause: Clause) -> bool:
         """Add literals to `clause` until it covers no negative or none may be added;
         True when it still covers negatives (it could not be completed)."""
-        learner, problem, is_pos, total = self.learner, self.problem, self._is_pos, self._total
+        learner, is_pos, total = self.learner, self._is_pos, self._total
         best_state = (self._total, 0, clause.table, 0)  # negatives covered, body length, ...
         stalled = 0
         while not self._full(clause) and not learner.out_of_time():
@@ -119,12 +148,7 @@ class Grower:
             n0 = len(pos_rows) - p0
             if n0 == 0 or p0 == 0:
                 return False
-            scored, n_candidates = score_candidates(
-                problem, clause.body, clause.var_types, clause.table, pos_rows,
-                max_vars=learner.max_vars, negation=learner.negation,
-                equality=learner.equality, thresholds=learner.thresholds,
-                depths=clause.depths, max_depth=learner.max_depth,
-            )
+            scored, n_candidates = self._score(clause, pos_rows)
             self._note_saveable(clause, scored, n_candidates)
             best = max(scored, key=lambda s: s.rank, default=None)
             max_gain = p0 * float(info(p0, n0))
@@ -152,11 +176,34 @@ class Grower:
                 stalled += 1
                 if stalled >= learner.max_weak:
                     _, length, clause.table, n_vars = best_state
-                    del clause.body[length:], clause.choices[length:]
+                    del clause.body[length:], clause.choices[length:], clause.free[length:]
                     del clause.var_types[n_vars:], clause.depths[n_vars:]
                     break
         pos_rows = is_pos[clause.table.origin]
         return bool(len(pos_rows)) and not pos_rows.all()
+
+    def _score(self, clause: Clause, pos_rows: np.ndarray) -> tuple[list[Scored], int]:
+        """The candidates within the variable budget, scored. Variables of free
+        determinate literals that nothing reads yet do not count; a candidate that reads
+        one pays for it and for what its literal introduced."""
+        learner, problem = self.learner, self.problem
+        head = len(problem.head_types)
+        slack = clause.table.width - clause.counted_vars(head)
+        scored, n_candidates = score_candidates(
+            problem, clause.body, clause.var_types, clause.table, pos_rows,
+            max_vars=min(learner.max_vars + slack, self._scratch_vars()),
+            negation=learner.negation, equality=learner.equality,
+            thresholds=learner.thresholds, depths=clause.depths, max_depth=learner.max_depth,
+        )
+        if slack:
+            rows = len(clause.table.origin)
+            scored = [s for s in scored if (s.determinate and s.extensions == rows)
+                      or clause.counted_vars(head, s.lit) <= learner.max_vars]
+        return scored, n_candidates
+
+    def _scratch_vars(self) -> int:
+        """The table's width limit, free determinate variables included."""
+        return max(self.learner.max_vars, min(self.learner.max_vars + _FREE_VARS, _MAX_WIDTH))
 
     # -- choosing literals ----------------------------------------------------------
 
@@ -277,9 +324,12 @@ class Grower:
         added = 0
         candidates = [s for s in scored if s.determinate and s.new_vars
                       and not s.lit.is_comparison and not s.lit.negated]
+        head = len(problem.head_types)
         for s in sorted(candidates, key=lambda s: _determinate_priority(s, problem.target)):
-            if clause.table.width + s.new_vars > learner.max_vars or self._full(clause):
+            if self._full(clause):
                 break
+            if clause.table.width + s.new_vars > self._scratch_vars():
+                continue
             shape = literal_shape(s.lit, width)
             if shape in present:
                 continue
@@ -291,7 +341,10 @@ class Grower:
             table = extend(problem.store, clause.table, lit)
             if _duplicates_a_column(table, clause.table.width):
                 continue
-            self.add_literal(clause, lit, 0, table)
+            free = len(table.origin) == len(clause.table.origin)
+            if not free and clause.counted_vars(head, lit) > learner.max_vars:
+                continue
+            self.add_literal(clause, lit, 0, table, free=free)
             added += 1
         return added
 
@@ -301,7 +354,8 @@ class Grower:
         limit = self.learner.max_body
         return limit is not None and len(clause.body) >= limit
 
-    def add_literal(self, clause: Clause, lit: Lit, n_candidates: int, table=None) -> None:
+    def add_literal(self, clause: Clause, lit: Lit, n_candidates: int, table=None,
+                    free: bool = False) -> None:
         problem = self.problem
         width = clause.table.width
         if lit.key == problem.target and not lit.is_comparison:
@@ -318,6 +372,7 @@ class Grower:
                     clause.depths.append(depth)
         clause.body.append(lit)
         clause.choices.append(n_candidates)
+        clause.free.append(free)
 
     def terminates(self, clause: Clause, lit: Lit) -> bool:
         """FOIL's guard on a recursive literal: some argument it takes from the clause must

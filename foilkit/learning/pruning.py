@@ -125,6 +125,7 @@ def prune_theory(
                 new = cost(trial_bodies, new_bits)
                 if new < current and terminates(trial, trial_bodies):
                     clause.body, clause.choices = trial, choices
+                    clause.free = clause.free[:i] + clause.free[i + 1 :]
                     bodies[k], bits[:], current = trial, new_bits, new
 
     # Each literal trial evaluates the whole theory (to its fixpoint when it is

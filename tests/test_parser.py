@@ -544,6 +544,37 @@ def test_plain_fact_files_are_read_without_importing_lark():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+def test_a_task_directory_with_declarations_is_read_without_importing_lark(tmp_path):
+    # Popper's bk.pl files open with `:- style_check(-discontiguous).` and its bias.pl
+    # files hold `type(p,(a,b)).` and `#count` constraints; reading those through the
+    # grammar cost more CPU than learning the task.
+    import subprocess
+    import sys
+
+    (tmp_path / "bk.pl").write_text(
+        ":-style_check(-discontiguous).\n:- dynamic p/1, 'q r'/2.\ne(a,b).\ne(b,c).\n")
+    (tmp_path / "exs.pl").write_text("pos(f(a)).\nneg(f(c)).\n")
+    (tmp_path / "bias.pl").write_text(
+        "head_pred(f,1).\nbody_pred(e,2).\ntype(f,(node,)).\ntype(e,(node,node,)).\n"
+        "direction(e, ( in , out )).\n:- clause(C), #count{V : var(C,V)} != 1.\n")
+    code = (
+        "import sys\n"
+        "from foilkit import Task\n"
+        f"task = Task.from_directory({str(tmp_path)!r})\n"
+        "assert task.types == {('f', 1): ('node',), ('e', 2): ('node', 'node')}, task.types\n"
+        "assert 'lark' not in sys.modules\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_declaration_directives_read_without_the_grammar_as_with_it():
+    program = parse_program(":-style_check(-discontiguous).\n:- dynamic p/1.\nq(b).\n")
+    assert [str(item) for item in program.items] == [
+        ":- style_check(-discontiguous).", ":- dynamic p/1.", "q(b)."]
+    with pytest.raises(ParseError, match="1:4"):
+        parse_program(":- ))) garbage (((.\nq(b).\n")
+
+
 @pytest.mark.parametrize(
     ("text", "column", "message"),
     [

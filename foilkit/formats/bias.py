@@ -30,13 +30,20 @@ from pathlib import Path
 from ..errors import ParseError, TaskError
 from ..facts.factbase import FactBase
 from ..language.statements import neck, statements
-from ..language.terms import Clause, Compound, Const, Term
+from ..language.terms import Atom, Clause, Compound, Const, Term
 from ..messages import count, format_keys, listing
 
 Key = tuple[str, int]
 
 _LIMITS = ("max_vars", "max_body", "max_clauses")
 _TRAILING_COMMA = re.compile(r",\s*\)\s*\)(?=\s*\.\Z)")
+# `type(p,(a,b)).` and `direction(p,(in,out)).` as most files write them, read without
+# the grammar (importing lark costs more than learning a small task).
+_NAME = r"[a-z][a-zA-Z0-9_]*"
+_TUPLE_DECLARATION = re.compile(
+    rf"\s*(type|direction)\s*\(\s*({_NAME})\s*,\s*\(\s*({_NAME}(?:\s*,\s*{_NAME})*)\s*\)\s*\)"
+    r"\s*\.\s*\Z"
+)
 # Statements longer than this are cut in warnings.
 _SHOWN_CHARS = 60
 
@@ -88,19 +95,35 @@ def parse_bias(text: str, filename: str = "bias.pl") -> Bias:
     for line, statement in statements(text):
         # The solver's tuples may end with a comma: Popper's `type(p,(ex,agent,)).`
         statement = _TRAILING_COMMA.sub("))", statement)
+        if neck(statement) >= 0:
+            # A constraint or a rule is the solver's, read by the grammar or not.
+            bias.ignored.append((line, statement))
+            continue
+        declared = _tuple_declaration(statement)
+        if declared is not None:
+            _declare(bias, declared, line)
+            continue
         try:
             items = parse_program(statement).items
         except ParseError:
-            # A rule (`bad_body(P,V) :- ..., V0 != 0.`) is the solver's, like a constraint.
-            if neck(statement) < 0:
-                # Parsed again in place, so the error points into the file.
-                parse_program("\n" * (line - 1) + statement, filename=filename)
-            bias.ignored.append((line, statement))
-            continue
+            # Parsed again in place, so the error points into the file.
+            parse_program("\n" * (line - 1) + statement, filename=filename)
+            raise
         for item in items:
             if not (isinstance(item, Clause) and item.is_fact and _declare(bias, item, line)):
                 bias.ignored.append((line, statement))
     return bias
+
+
+def _tuple_declaration(statement: str) -> Clause | None:
+    """The fact a `type` or `direction` statement of plain names holds, as the grammar
+    reads it, or None for any other statement."""
+    m = _TUPLE_DECLARATION.match(statement)
+    if m is None:
+        return None
+    names = tuple(Const(v.strip()) for v in m[3].split(","))
+    values = names[0] if len(names) == 1 else Compound("", names)
+    return Clause(Atom(m[1], (Const(m[2]), values)))
 
 
 def _declare(bias: Bias, clause: Clause, line: int) -> bool:

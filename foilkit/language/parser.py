@@ -68,7 +68,11 @@ MAX_DEPTH = 100
 _PI = r"(?:[^\W\d_A-Z]\w*|'(?:[^'\\\n]|\\.)*')\s*/\s*[0-9]+"
 _DECLARATION = re.compile(
     rf"(?:dynamic|discontiguous|multifile|table|public)\s+{_PI}(?:\s*,\s*{_PI})*\Z"
+    r"|style_check\(\s*[-+]?[a-z]\w*\s*\)\Z"
 )
+# Such a declaration as a whole statement, read without the grammar: a file that only
+# adds one to plain facts is read without importing lark.
+_DIRECTIVE = re.compile(r":-\s*(?P<goal>[^\n]*?)\s*\.\Z")
 
 
 # ----------------------------------------------------------------- errors ----
@@ -399,6 +403,9 @@ class _Reader:
             clause = plain_clause(self.text[begin:end])
             if clause is not None:
                 return clause
+            m = _DIRECTIVE.match(self.text, begin, end)
+            if m is not None and _DECLARATION.match(m["goal"]):
+                return Directive((), text=m["goal"])
         try:
             return self.parse("item", begin, end)
         except ParseError:

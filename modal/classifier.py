@@ -258,7 +258,8 @@ class ModeClassifier(Estimator):
         # No recursion: `mode(B)` would ask for the mode of another object, which no
         # example defines (a literal FOIL took on the vx pair of the bounces, 0.376
         # error ratio on the test's hard steps where the rule without it has 6e-15).
-        options = {"negatives": "given", "recursion": False,
+        # Greedy search, the paper's FOIL: the held-out results were measured with it.
+        options = {"negatives": "given", "recursion": False, "search": "greedy",
                    "max_body": max_body or self.max_body,
                    "prune_split": self.prune_split, "max_fp_rate": self.max_fp_rate,
                    "min_accuracy": self.min_accuracy, "mdl": self.mdl, "seed": self.seed,

@@ -10,6 +10,7 @@ from examples_generator import example_files
 from foilkit import parse_program
 from foilkit.cli import main
 from foilkit.commands.examples import find_example, shipped_examples
+from tests.shared_data import DATA, require
 
 
 def run(capsys, *argv):
@@ -85,6 +86,21 @@ def test_learn_json(capsys):
     # The bias's solver constraint is skipped with one warning.
     warnings = [line for line in err.splitlines() if line.startswith("warning:")]
     assert len(warnings) == 1 and "body_literal" in warnings[0]
+
+
+def test_learn_search_option(capsys):
+    # zendo2: the greedy clause search stops at 0.870; the default also searches a beam
+    # where the greedy clause still covers negatives.
+    zendo2 = str(require(DATA / "popper" / "zendo2"))
+    accuracy = {}
+    for search in ("greedy", "auto"):
+        code, out, _ = run(capsys, "learn", zendo2, "--json", "--quiet", "--search", search)
+        assert code == 0
+        accuracy[search] = json.loads(out)["train"]["accuracy"]
+    assert accuracy["greedy"] < 0.9 < 0.95 < accuracy["auto"]
+    with pytest.raises(SystemExit):
+        run(capsys, "learn", zendo2, "--search", "complete")
+    assert "invalid choice: 'complete'" in capsys.readouterr().err
 
 
 def test_learn_foil6_learns_every_target_in_turn(capsys):

@@ -26,7 +26,7 @@ def test_params_round_trip_and_repr_shows_what_differs():
     assert FOIL(**params).get_params() == params
     assert repr(model) == "FOIL(max_body=3, search='beam')"
     assert repr(FOIL()) == "FOIL()"
-    assert model.set_params(seed=4, search="greedy") is model
+    assert model.set_params(seed=4, search="auto") is model
     assert repr(model) == "FOIL(max_body=3, seed=4)"
 
 

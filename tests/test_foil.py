@@ -63,11 +63,17 @@ def test_numeric_threshold_on_zendo():
 
 @pytest.mark.parametrize("name", TASKS)
 def test_five_percent_label_noise(name):
-    noisy = flip_labels(load(name, "train"), 0.05, seed=0)
-    theory = FOIL().fit(noisy).theory_
-    assert theory.score(load(name, "test"))["accuracy"] >= 0.95
-    assert 1 <= len(theory) <= 3
-    assert sum(len(c.body) for c in theory.clauses) <= 8
+    # The learner's target: test accuracy >= 0.95 in at least 9 of 10 seeds of flipped
+    # labels (one seed may flip the few examples a clause rests on: aunt seed 6).
+    train, test = load(name, "train"), load(name, "test")
+    accuracies = []
+    for seed in range(10):
+        theory = FOIL().fit(flip_labels(train, 0.05, seed=seed)).theory_
+        accuracies.append(theory.score(test)["accuracy"])
+        if seed == 0:
+            assert 1 <= len(theory) <= 3
+            assert sum(len(c.body) for c in theory.clauses) <= 8
+    assert sum(a >= 0.95 for a in accuracies) >= 9, accuracies
 
 
 def test_near_ties_go_to_the_literal_that_separates_examples():
@@ -295,7 +301,8 @@ def test_repeated_predicate_with_a_fresh_variable():
 def test_foil6_preset_has_foil6_defaults():
     model = FOIL.foil6()
     assert (model.determinate_ratio, model.max_depth, model.backups, model.min_alt_frac,
-            model.max_vars, model.max_weak) == (0.8, 4, 20, 0.8, 52, 3)
+            model.max_vars, model.max_weak, model.search) == (0.8, 4, 20, 0.8, 52, 3, "greedy")
+    assert FOIL().search == "auto"
     assert FOIL.foil6(max_depth=2).max_depth == 2
     assert FOIL.foil6().fit(load("grandparent", "train")).theory_.score(
         load("grandparent", "test"))["accuracy"] == 1.0
@@ -354,8 +361,8 @@ def test_printed_theories_run_as_datalog_programs():
 
 def test_beam_search_finds_what_greedy_growing_misses():
     zendo2 = Task.from_directory(DATA / "popper" / "zendo2")
-    greedy = FOIL().fit(zendo2).theory_.score(zendo2)["accuracy"]
-    auto = FOIL(search="auto").fit(zendo2).theory_.score(zendo2)["accuracy"]
+    greedy = FOIL(search="greedy").fit(zendo2).theory_.score(zendo2)["accuracy"]
+    auto = FOIL().fit(zendo2).theory_.score(zendo2)["accuracy"]
     assert auto > greedy and auto >= 0.95
     with pytest.raises(TaskError, match="search"):
         FOIL(search="complete").fit(load("grandparent", "train"))

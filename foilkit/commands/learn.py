@@ -54,6 +54,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--time-limit", type=float, metavar="S", help="stop after S seconds with the best so far"
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of negative sampling")
+    parser.add_argument(
+        "--search", choices=("auto", "greedy", "beam"), default="auto",
+        help="clause search: greedy (FOIL 6's), beam, or auto (greedy, and the beam where "
+             "the greedy clause still covers negatives; default)",
+    )
     parser.add_argument("--save", metavar="FILE", help="also save the theory to FILE")
     parser.add_argument(
         "--force", action="store_true", help="let --save replace an existing file"
@@ -171,7 +176,8 @@ def run(args: argparse.Namespace) -> int:
         for warning in (w for task in tasks for w in task.warnings):
             print(f"warning: {warning}", file=sys.stderr)
     estimator = FOIL(
-        time_limit=args.time_limit, seed=args.seed, progress=progress, verbose=args.verbose
+        time_limit=args.time_limit, seed=args.seed, search=args.search, progress=progress,
+        verbose=args.verbose,
     )
     # One target at a time prints each theory as soon as it is learned; side by side,
     # all of them come when the last job ends.

@@ -67,9 +67,9 @@ class FOIL(Estimator):
     the maximum possible), `recursion`; `backups` alternatives kept while a
     clause grows, each within `min_alt_frac` of the chosen literal's gain;
     `max_depth` of a variable (None: any); `max_weak` literals in a row that
-    exclude no negative example; `search` "greedy", "beam" (a beam of
-    `beam_width` clauses, `foilkit.learning.search`) or "auto" (the beam where the
-    greedy clause still covers negatives); `prune`; `prune_split` > 0 holds out
+    exclude no negative example; `search` "greedy" (FOIL 6's), "beam" (a beam of
+    `beam_width` clauses, `foilkit.learning.search`) or "auto" (the default: the
+    beam too where the greedy clause still covers negatives); `prune`; `prune_split` > 0 holds out
     that fraction of the examples to prune literals on (as the modal layer
     does, 0.25) and drops clauses whose false-positive rate there exceeds
     `max_fp_rate`; `time_limit` seconds (for a recursive target, the pass
@@ -116,7 +116,7 @@ class FOIL(Estimator):
         min_alt_frac: float = 0.8,
         max_depth: int | None = None,
         max_weak: int = 3,
-        search: str = "greedy",
+        search: str = "auto",
         beam_width: int = 5,
         prune: bool = True,
         prune_split: float = 0.0,
@@ -160,7 +160,8 @@ class FOIL(Estimator):
         """FOIL with FOIL 6.4's defaults (its `-a 80 -f 80 -g 80 -d 4 -w 3 -t 20 -V 52`),
         where foilkit has the option; `params` override them."""
         defaults = dict(min_accuracy=0.8, min_alt_frac=0.8, determinate_ratio=0.8,
-                        max_depth=4, max_weak=3, backups=20, max_vars=52, max_body=None)
+                        max_depth=4, max_weak=3, backups=20, max_vars=52, max_body=None,
+                        search="greedy")
         return cls(**{**defaults, **params})
 
     # -- the estimator ---------------------------------------------------------

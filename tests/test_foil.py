@@ -366,3 +366,18 @@ def test_beam_search_finds_what_greedy_growing_misses():
     assert auto > greedy and auto >= 0.95
     with pytest.raises(TaskError, match="search"):
         FOIL(search="complete").fit(load("grandparent", "train"))
+
+
+def test_free_determinate_variables_count_once_read():
+    from foilkit.facts.bindings import Lit
+    from foilkit.learning.grow import Clause
+
+    # f(A,B) :- p(A,C), q(C,D), r(B,E): p and q free determinate literals, r chosen.
+    body = [Lit("p", (0, 2)), Lit("q", (2, 3)), Lit("r", (1, 4))]
+    clause = Clause(body, ["t"] * 5, [0] * 5, None, [0, 0, 9], free=[True, True, False])
+    budget = clause.var_budget(head=2)
+    assert budget.count == 3  # A, B and E: C and D go when p and q are dropped
+    assert budget.with_literal(Lit("s", (0, 5))) == 4
+    assert budget.with_literal(Lit("s", (2, 5))) == 5  # reading C keeps p
+    assert budget.with_literal(Lit("s", (3, 5))) == 6  # reading D keeps q, and q reads C
+    assert budget.with_literal(Lit("s", (3,), negated=True)) == 5

@@ -71,23 +71,56 @@ class Clause:
         return Clause(list(self.body), list(self.var_types), list(self.depths), self.table,
                       list(self.choices), self.measure.copy(), list(self.free))
 
-    def counted_vars(self, head: int, extra: Lit | None = None) -> int:
-        """The variables the clause keeps once its free literals that nothing reads are
-        dropped, with `extra` added to it: what `max_vars` limits."""
+    def var_budget(self, head: int) -> _Budget:
+        """What the clause's variables cost against `max_vars` (`_Budget`)."""
         starts, width = [], head
         for lit in self.body:
             starts.append(width)
             width += lit.new_vars(width)
-        read = set() if extra is None else {a for a in extra.args if a < width}
-        count = head + (0 if extra is None else extra.new_vars(width))
-        for lit, start, free in zip(reversed(self.body), reversed(starts), reversed(self.free),
-                                    strict=True):
+        # Backwards: a free literal is kept when a kept literal after it reads it.
+        read: set[int] = set()
+        kept = [True] * len(self.body)
+        count = head
+        for i in reversed(range(len(self.body))):
+            lit, start = self.body[i], starts[i]
             introduced = {a for a in lit.args if a >= start} if not lit.negated else set()
-            if free and not introduced & read:
+            if self.free[i] and not introduced & read:
+                kept[i] = False
                 continue
             count += len(introduced)
             read.update(a for a in lit.args if a < start)
-        return count
+        # Forwards: reading a variable of a dropped literal keeps that literal, and the
+        # dropped literals it reads in turn.
+        masks = [0] * width
+        for i, lit in enumerate(self.body):
+            if kept[i]:
+                continue
+            start = starts[i]
+            mask = 0
+            for a in lit.args:
+                mask |= (1 << a) if a >= start else masks[a]
+            for a in lit.args:
+                if a >= start:
+                    masks[a] = mask
+        return _Budget(count, masks)
+
+
+@dataclass(frozen=True)
+class _Budget:
+    """The variables a clause keeps once its free literals that nothing reads are dropped
+    (`count`), and per variable the bit set of those that reading it would keep too."""
+
+    count: int
+    masks: list[int]
+
+    def with_literal(self, lit: Lit) -> int:
+        """The variables counted once `lit` joins the clause."""
+        width = len(self.masks)
+        extra = 0
+        for a in lit.args:
+            if a < width:
+                extra |= self.masks[a]
+        return self.count + lit.new_vars(width) + extra.bit_count()
 
 
 @dataclass
@@ -188,7 +221,8 @@ class Grower:
         one pays for it and for what its literal introduced."""
         learner, problem = self.learner, self.problem
         head = len(problem.head_types)
-        slack = clause.table.width - clause.counted_vars(head)
+        budget = clause.var_budget(head)
+        slack = clause.table.width - budget.count
         scored, n_candidates = score_candidates(
             problem, clause.body, clause.var_types, clause.table, pos_rows,
             max_vars=min(learner.max_vars + slack, self._scratch_vars()),
@@ -198,7 +232,7 @@ class Grower:
         if slack:
             rows = len(clause.table.origin)
             scored = [s for s in scored if (s.determinate and s.extensions == rows)
-                      or clause.counted_vars(head, s.lit) <= learner.max_vars]
+                      or budget.with_literal(s.lit) <= learner.max_vars]
         return scored, n_candidates
 
     def _scratch_vars(self) -> int:
@@ -342,7 +376,7 @@ class Grower:
             if _duplicates_a_column(table, clause.table.width):
                 continue
             free = len(table.origin) == len(clause.table.origin)
-            if not free and clause.counted_vars(head, lit) > learner.max_vars:
+            if not free and clause.var_budget(head).with_literal(lit) > learner.max_vars:
                 continue
             self.add_literal(clause, lit, 0, table, free=free)
             added += 1

@@ -193,8 +193,10 @@ class TunedModeClassifier:
     `folds`-fold cross-validation over `groups` (the training blocks, so a
     block is never both fitted and scored) on at most `max_train` rows
     (seeded stratified sample), scored by balanced accuracy; then refitted on
-    those rows. `max_iter` caps each SVM solver's iterations per pair of modes
-    (None: no cap); `converged_` says whether the refitted SVM stopped before it.
+    those rows. Where no fold trains on two modes (or there is one group), the
+    first grid point is fitted untuned and `best_params_` is None. `max_iter`
+    caps each SVM solver's iterations per pair of modes (None: no cap);
+    `converged_` says whether the refitted SVM stopped before it.
     """
 
     def __init__(self, kind: str = "rbf", C_grid: Sequence[float] = (1.0, 10.0, 100.0),
@@ -246,13 +248,18 @@ class TunedModeClassifier:
                              ("clf", KNeighborsClassifier(weights="distance"))])
             grid = {"clf__n_neighbors": [k for k in self.k_grid if k <= Z.shape[0]] or [1]}
         n_groups = len(np.unique(groups))
-        if n_groups < 2:
+        cv = GroupKFold(min(self.folds, max(n_groups, 2)))
+        # Early on a curve every fold may train on one mode only (two blocks, one mode
+        # each): nothing can be tuned, so the first grid point is fitted on all rows.
+        if n_groups < 2 or not any(np.unique(labels[train]).size > 1
+                                   for train, _ in cv.split(Z, labels, groups)):
+            pipe.set_params(**{k: v[0] for k, v in grid.items()})
             with warnings.catch_warnings():
                 warnings.filterwarnings("ignore", message="Solver terminated early")
                 self.estimator_ = pipe.fit(Z, labels)
             self.best_params_ = None
         else:
-            search = GridSearchCV(pipe, grid, cv=GroupKFold(min(self.folds, n_groups)),
+            search = GridSearchCV(pipe, grid, cv=cv,
                                   scoring="balanced_accuracy", n_jobs=1, error_score=0.0)
             with np.errstate(all="ignore"), warnings.catch_warnings():
                 # A fold may hold one mode only; its fits fail and score 0 (error_score).

@@ -93,6 +93,18 @@ def test_tuned_rbf_is_capped_in_rows_and_iterations():
     assert not stopped.converged_ and (stopped.estimator_[-1].n_iter_ == 3).all()
 
 
+@pytest.mark.parametrize("kind", ["rbf", "knn"])
+def test_tuned_classifier_untunable_folds_fit_the_first_grid_point(kind):
+    # Two blocks of one mode each: every fold trains on a single mode.
+    X, _, facts, _ = bouncing(n=80, seed=5)
+    modes = np.repeat([0, 1], 40)
+    groups = np.repeat([3, 4], 40)
+    clf = TunedModeClassifier(kind, C_grid=(10.0, 1.0), k_grid=(3, 1)).fit(X, modes, groups)
+    assert clf.best_params_ is None
+    assert clf.estimator_[-1].get_params()["C" if kind == "rbf" else "n_neighbors"] in (10.0, 3)
+    assert set(clf.predict(X)) <= {0, 1}
+
+
 def test_tuned_classifier_bad_input():
     X, _, _, touch = bouncing(n=50)
     with pytest.raises(ModalError, match="kind"):

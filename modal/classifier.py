@@ -335,7 +335,8 @@ class ModeClassifier(Estimator):
         these rows' numbering). Its clauses are checked on every row: a clause
         that covered no negative when it was learned and now covers some, or
         whose share of negatives grew by more than `lda_fp_rate`, is
-        specialised (FOIL on the rows it covers, its body kept in front); when
+        specialised (FOIL on the rows it covers, its body kept in front), one
+        that covers no positive any more is dropped; when
         the clauses leave more positives uncovered than before, FOIL adds
         clauses for the uncovered ones (against all negatives); the LDAs are
         refitted. The pair is learned afresh only when the revision's encoding

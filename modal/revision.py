@@ -2,8 +2,9 @@
 
 `ModeClassifier.revise` keeps each pair's clauses and checks them on every
 row: a clause that now lets through negatives is specialised (FOIL on the
-rows it covers, its body kept in front, `conjoin`), positives no clause
-covers get clauses of their own, and the rule is judged by its two-part
+rows it covers, its body kept in front, `conjoin`), one that covers no
+positive any more (the segmenter relabelled them) is dropped, positives no
+clause covers get clauses of their own, and the rule is judged by its two-part
 encoding length (`rule_bits`) against the pair's last fresh theory.
 """
 
@@ -42,6 +43,12 @@ def revise_pair(clf: ModeClassifier, X: np.ndarray, patterns: FactPatterns, mode
     learned = old.stats.get("clauses", ())
     for k, clause in enumerate(old.clauses):
         hit = covered[:, k]
+        if not (hit & is_pos).any():
+            # The segmenter moved every positive the clause covered to another mode: it
+            # describes none of the pair's examples now, and FOIL keeps no such clause
+            # (nor can it grow one on rows without a positive).
+            how.append("dropped")
+            continue
         before = learned[k] if k < len(learned) else {"tp": 1, "fp": 0}
         rate = before["fp"] / max(before["tp"] + before["fp"], 1)
         fp = int((hit & ~is_pos).sum())

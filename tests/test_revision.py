@@ -1,6 +1,10 @@
-"""modal.revision: clauses conjoined on revision, their redundant binding literals left out."""
+"""modal.revision: clauses conjoined on revision, their redundant binding literals left out;
+clauses left without positives dropped."""
+
+import numpy as np
 
 from foilkit import Atom, Const, parse_clause
+from modal.classifier import ModeClassifier
 from modal.fact_patterns import FactPatterns
 from modal.revision import conjoin, specialise
 
@@ -51,3 +55,23 @@ def test_conjoin_keeps_anonymous_variables_apart():
     clause = parse_clause("mode(A) :- intersect(A,B).")
     extra = parse_clause("mode(A) :- \\+ between(A,_,_).")
     assert str(conjoin(clause, extra)) == "mode(A) :- intersect(A,B), \\+ between(A,_,_)."
+
+
+def test_a_clause_left_without_positives_is_dropped_not_grown():
+    # Relabelled by the segmenter, the rows the clause covered are all negatives now and
+    # the positives stand on a box: FOIL cannot grow the clause on rows without a
+    # positive (a TaskError: ball.vx with the Dynamics defaults on the development seeds
+    # 0-2 in presentation order 2), and
+    # the covering loop adds a clause for the new positives instead.
+    box = [atom("ball", "b"), atom("box", "x"), atom("on_top", "b", "x")]
+    facts = [TOUCH] * 6 + [AIR] * 12
+    X = np.arange(18.0).reshape(-1, 1)
+    clf = ModeClassifier().fit(X, facts, np.array([1] * 6 + [0] * 12), focus="b")
+    assert [str(c) for c in clf.pairs_[0].clauses] == ["mode(A) :- intersect(A,B)."]
+    facts2 = [*facts, *[box] * 6]
+    X2 = np.arange(24.0).reshape(-1, 1)
+    modes2 = np.array([0] * 18 + [1] * 6)
+    clf.revise(X2, facts2, modes2, {(1, 0): clf.pairs_[0]})
+    assert clf.revised_ == ["dropped+extended"]
+    assert [str(c) for c in clf.pairs_[0].clauses] == ["mode(A) :- on_top(A,B)."]
+    assert np.array_equal(clf.predict(X2, facts2), modes2)

@@ -24,6 +24,9 @@ TARGET = "mode"
 _EXAMPLE_VAR = Var("Ex")
 
 Fact = tuple[str, tuple]  # (predicate, argument values)
+MAX_KEPT_CLAUSES = 10_000
+"""`clause_coverage` forgets the columns it kept beyond this many clauses (a few per
+pair and its split candidates are what a revision asks for again)."""
 
 def _fact_key(facts: object, row: int) -> object:
     """A hashable key for one row's facts; rows with equal keys have equal facts.
@@ -66,6 +69,8 @@ class FactPatterns:
     Steps of a scene repeat a few neighbourhoods, so clauses are evaluated on
     the distinct sets (`patterns`), `row[i]` says which one row i has and
     `first_row[p]` is the first row with pattern p (for error messages).
+    `covered[(clause, focus)]` is the clause's coverage of the first patterns,
+    as `clause_coverage` last computed it.
     """
 
     def __init__(self, facts: Sequence[object]) -> None:
@@ -74,6 +79,7 @@ class FactPatterns:
         self.patterns: list[tuple[Fact, ...]] = []
         self.row = np.zeros(0, dtype=np.int64)
         self.first_row = np.zeros(0, dtype=np.int64)
+        self.covered: dict[tuple[Clause, str], np.ndarray] = {}
         self._add(facts, 0)
 
     def extend(self, facts: Sequence[object]) -> None:
@@ -170,16 +176,35 @@ def body_predicates(clauses: Iterable[Clause]) -> set[tuple[str, int]]:
 def clause_coverage(
     clauses: Sequence[Clause], patterns: FactPatterns, focus: str
 ) -> np.ndarray:
-    """(patterns, clauses) booleans: does clause k hold in fact set p about `focus`?"""
+    """(patterns, clauses) booleans: does clause k hold in fact set p about `focus`?
+
+    Each clause's column is kept on `patterns` (`FactPatterns.covered`):
+    patterns are only ever added, so a clause seen before is evaluated on the
+    patterns added since. Revising a classifier after every block re-checks
+    the same clauses and split candidates each time, and building the fact
+    base of the patterns cost more than the rest of a revision.
+    """
     from foilkit import Theory
 
-    out = np.zeros((len(patterns.patterns), len(clauses)), dtype=bool)
-    if not clauses or not patterns.patterns:
+    total = len(patterns.patterns)
+    out = np.zeros((total, len(clauses)), dtype=bool)
+    if not clauses or not total:
         return out
-    ids = np.arange(len(patterns.patterns))
-    base = patterns.background(ids, body_predicates(clauses))
-    tuples = [(int(p), focus) for p in ids]
+    pending: dict[int, list[int]] = {}  # first pattern not yet evaluated -> clauses
     for k, clause in enumerate(clauses):
-        theory = Theory([explicit_clause(clause)], TARGET, 2)
-        out[:, k] = theory.covers(tuples, base)
+        known = patterns.covered.get((clause, focus), out[:0, k])
+        out[:len(known), k] = known
+        if len(known) < total:
+            pending.setdefault(len(known), []).append(k)
+    for done, ks in pending.items():
+        base = patterns.background(np.arange(done, total),
+                                   body_predicates(clauses[k] for k in ks))
+        tuples = [(e, focus) for e in range(total - done)]
+        for k in ks:
+            theory = Theory([explicit_clause(clauses[k])], TARGET, 2)
+            out[done:, k] = theory.covers(tuples, base)
+    if len(patterns.covered) > MAX_KEPT_CLAUSES:
+        patterns.covered.clear()
+    for k, clause in enumerate(clauses):
+        patterns.covered[clause, focus] = out[:, k].copy()
     return out

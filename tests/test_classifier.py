@@ -210,3 +210,20 @@ def test_the_pair_clauses_never_call_the_mode_of_another_object(monkeypatch):
     seen.clear()
     ModeClassifier(foil={"recursion": True}).fit(X, facts, modes, focus="b")
     assert seen and all(o["recursion"] is True for o in seen)
+
+
+def test_clause_coverage_kept_on_the_patterns_follows_their_extension():
+    from modal.fact_patterns import clause_coverage
+
+    floor = parse_clause("mode(A) :- intersect(A,B), floor(B).")
+    wall = parse_clause("mode(A) :- intersect(A,B), wall(B).")
+    patterns = FactPatterns([FREE, ON_FLOOR])
+    first = clause_coverage([floor], patterns, "b")
+    assert first[:, 0].tolist() == [False, True]
+    patterns.extend([ON_WALL, ON_FLOOR, FREE])
+    # floor's column was kept for the first two patterns: only ON_WALL is new to it.
+    assert len(patterns.covered[floor, "b"]) == 2
+    again = clause_coverage([wall, floor], patterns, "b")
+    fresh = clause_coverage([wall, floor], FactPatterns([FREE, ON_FLOOR, ON_WALL]), "b")
+    assert np.array_equal(again, fresh)
+    assert again.tolist() == [[False, False], [False, True], [True, False]]

@@ -277,3 +277,15 @@ def test_unique_values_is_np_unique():
     for values in (rng.integers(0, 5, size=40), np.array([], dtype=np.int64), np.array([3]),
                    rng.random(10)):
         assert unique_values(values).tolist() == np.unique(values).tolist()
+
+
+def test_intern_many_keeps_ints_floats_and_new_values_apart():
+    table = SymbolTable()
+    first = table.intern_many([1, 1.0, "a"]).tolist()
+    assert len(set(first)) == 3
+    # Strings and ints only: one pass of lookups, new values (repeated) interned once.
+    again = table.intern_many(["a", 1, "b", 7, "b"]).tolist()
+    assert again[:2] == [first[2], first[0]] and again[2] == again[4]
+    assert table.values(again) == ["a", 1, "b", 7, "b"]
+    assert table.intern_many(v for v in [1.0]).tolist() == [first[1]]
+    assert table.intern_many([]).tolist() == []

@@ -23,6 +23,8 @@ from .keysets import RowCodec
 
 Key = tuple[str, int]
 Value = str | int | float | Compound | ListTerm
+# The value types that are their own keys in a SymbolTable.
+_OWN_KEYS = frozenset({str, int})
 
 
 class SymbolTable:
@@ -96,7 +98,17 @@ class SymbolTable:
         return ident
 
     def intern_many(self, values: Iterable[Value]) -> np.ndarray:
+        values = values if isinstance(values, list) else list(values)
         ids = self._ids
+        # Strings and ints are their own keys (a float or a bool is not: 1.0 and True
+        # equal 1), so a list of them is looked up in one pass of C.
+        if set(map(type, values)) <= _OWN_KEYS:
+            out = list(map(ids.get, values))
+            if None in out:
+                for i, ident in enumerate(out):
+                    if ident is None:
+                        out[i] = self.intern(values[i])
+            return np.array(out, dtype=np.int64)
         out = []
         append = out.append
         for value in values:

@@ -117,6 +117,9 @@ class _Examples:
     def add(self, key: Key, positive: bool, values: tuple) -> None:
         self.found.setdefault(key, []).append((positive, values))
 
+    def add_all(self, key: Key, positive: bool, rows: list[tuple]) -> None:
+        self.found.setdefault(key, []).extend(zip([positive] * len(rows), rows, strict=True))
+
     def line(self, label: str, key: Key, values: tuple) -> int | str:
         """The line of `label(key(values)).` in the file (error messages only)."""
         wanted = (label == "pos", key[0], values)
@@ -154,9 +157,11 @@ def _read_examples(path: Path) -> _Examples:
         chunk = "\n".join(chunk_lines)
         facts = FactBase(symbols=symbols)
         left = parse_program(chunk, filename=str(path), facts=facts)
+        values = symbols.values_by_id
         for key in facts.predicates():
-            for row in facts.relation(*key).tolist():
-                examples.add(key, label == "pos", tuple(symbols.values(row)))
+            columns = [list(map(values.__getitem__, c)) for c in facts.relation(*key).T.tolist()]
+            examples.add_all(key, label == "pos", list(zip(*columns, strict=True)) if columns
+                             else [()] * len(facts.relation(*key)))
         for item in left.items:
             values = _ground_args(item)
             if values is not None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from itertools import chain
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +27,7 @@ from ..language.terms import Atom, Compound, Const, ListTerm, Value, ground_valu
 from ..messages import count, format_example, listing
 
 Key = tuple[str, int]
+_PLAIN_VALUES = frozenset({str, int, float})
 
 def _as_values(example: Iterable[object], where: str) -> tuple[Value, ...]:
     if isinstance(example, str | bytes):
@@ -44,6 +46,16 @@ def _as_values(example: Iterable[object], where: str) -> tuple[Value, ...]:
             )
         values.append(v)
     return tuple(values)
+
+
+def _all_values(examples: Iterable[object], where: str) -> list[tuple[Value, ...]]:
+    """`_as_values` of each example; tuples of strings, ints and floats (the common
+    case, no bools) are checked in two passes of C."""
+    examples = list(examples)
+    if set(map(type, examples)) <= {tuple} and set(
+            map(type, chain.from_iterable(examples))) <= _PLAIN_VALUES:
+        return examples
+    return [_as_values(e, where) for e in examples]
 
 
 @dataclass
@@ -93,12 +105,12 @@ class Task:
             raise TaskError(f"{where}: background must be a FactBase, not {self.background!r}")
         if not isinstance(self.arity, int) or isinstance(self.arity, bool) or self.arity < 0:
             raise TaskError(f"{where}: arity must be a non-negative int, not {self.arity!r}")
-        self.pos = [_as_values(e, where) for e in self.pos]
+        self.pos = _all_values(self.pos, where)
         if self.neg is not None:
-            self.neg = [_as_values(e, where) for e in self.neg]
+            self.neg = _all_values(self.neg, where)
         for attr in ("test_pos", "test_neg"):
             if getattr(self, attr) is not None:
-                setattr(self, attr, [_as_values(e, where) for e in getattr(self, attr)])
+                setattr(self, attr, _all_values(getattr(self, attr), where))
         self.continuous = frozenset(self.continuous)
         self.ordered = frozenset(self.ordered)
         if not self.pos:

@@ -1,22 +1,27 @@
-"""FOIL on every example directory of Popper's repository, Prolog background included.
+"""FOIL on every example directory of Popper's repository, Prolog background included,
+and (with --popper) Popper itself on the same directories, in one run.
 
-    python -m bench.prolog_tasks [DIR]     # writes bench/results/prolog_tasks.md
+    nice python -m bench.prolog_tasks [--popper POPPER] [--popper-timeout S] [DIR]
 
-DIR holds Popper's `examples/` (default ~/.cache/foilkit-peers/popper-examples/
-examples; see ../shared/reference/peers.md for getting it; the examples are
-never copied into this repository). Each directory is read and learned in a
-fresh subprocess (memory capped at 6 GB, 300 s wall limit, FOIL's own
-`time_limit` 120 s), twice: with foilkit's defaults and with `mdl=False`
-(no encoding-length stopping: these tasks have 5-20 examples, too few for
-any clause to pay for its bits). Reported: what happened (learned, or the
-error that stopped it, first line), training accuracy by `Theory.score`
-(the task's own examples), and CPU seconds of the worker process including
-its SWI-Prolog child. Popper itself is not run here, so no Popper figures
-appear: a comparison counts only when one run measured both.
+DIR holds Popper's `examples/` (default: POPPER/examples with --popper, else
+~/.cache/foilkit-peers/popper-examples/examples; see ../shared/reference/peers.md
+for getting and building Popper; neither is ever copied into this repository).
+Each directory is read and learned by foilkit in a fresh subprocess (memory
+capped at 6 GB, 300 s wall limit, FOIL's own `time_limit` 120 s), twice: with
+foilkit's defaults and with `mdl=False` (no encoding-length stopping: these
+tasks have 5-20 examples, too few for any clause to pay for its bits). With
+--popper, `popper.py DIR --timeout S` runs next (bench.peers' driver: its own
+interpreter in ~/.cache/foilkit-peers/popper-venv, SWI-Prolog >= 9.1 from
+~/.cache/foilkit-peers/swipl). Every program, foilkit's and Popper's, is scored
+by one scorer, `bench.prolog_score` (SWI-Prolog, bk.pl consulted when it holds
+Prolog), on the task's own examples (the closed world of the target's types
+where exs.pl has no negatives). CPU seconds: foilkit's worker process plus its
+swipl child (read + learn + score); Popper's whole process (wait4).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import platform
@@ -24,7 +29,7 @@ import resource
 import subprocess
 import sys
 import time
-from datetime import date
+from datetime import UTC, datetime
 from pathlib import Path
 
 from foilkit.fileio import atomic_write
@@ -39,6 +44,7 @@ LIST_TASKS = [
 ]
 MEMORY = 6 * 1024**3
 WALL = 300
+SETTINGS = {"default": {}, "mdl=False": {"mdl": False}}
 
 
 def worker(path: str, settings: str) -> None:
@@ -86,63 +92,204 @@ def run(path: Path, settings: dict) -> dict:
     return json.loads(lines[-1])
 
 
-def _cell(result: dict) -> tuple[str, str]:
-    if result["status"] != "learned":
-        return "–", "–"
-    return f"{result['accuracy']:.3f}", f"{result['cpu']:.1f}"
+# -- one scorer for both systems ---------------------------------------------------
+
+
+def _case(path: Path):
+    """bench.peers' Case for a directory (its tasks read once, in this process), or the
+    error that stops foilkit reading it."""
+    from bench.peers import Case
+    from foilkit.errors import FoilkitError
+    from foilkit.learning.task import read_tasks
+
+    try:
+        return Case(path.name, "popper-examples", path, None, read_tasks(path)), None
+    except FoilkitError as err:
+        return None, f"{type(err).__name__}: {str(err).splitlines()[0]}"
+
+
+def _close(case) -> None:
+    """Stop the swipl children that reading the case's bk.pl started."""
+    for task in case.tasks:
+        engines = {id(r.engine): r.engine for r in task.background.externals.values()}
+        for engine in engines.values():
+            engine.close()
+
+
+def _scored(case, result: dict) -> None:
+    """`result["scored"]`: the one scorer's training accuracy of foilkit's theory."""
+    from bench.peers import Outcome, _programs, _score_all
+
+    if case is None or result["status"] != "learned":
+        return
+    outcome = Outcome()
+    _score_all(case, outcome, _programs(result["theory"]))
+    result["scored"] = outcome.train.accuracy
+    result["score_failure"] = outcome.train.failure
+
+
+def run_popper(case, popper: Path, timeout: float) -> dict:
+    from bench.peers import run_popper_case
+
+    outcome = run_popper_case(case, popper, timeout)
+    out = {"cpu": outcome.run.cpu if outcome.run else float("nan"),
+           "wall": outcome.run.wall if outcome.run else float("nan"),
+           "timed_out": bool(outcome.run and outcome.run.wall >= timeout)}
+    if outcome.train is None or outcome.train.accuracy is None:
+        failure = outcome.problem or (outcome.train.failure if outcome.train else "no score")
+        out.update(status="error", error=failure)
+    else:
+        out.update(status="learned", scored=outcome.train.accuracy)
+    return out
+
+
+# -- the report --------------------------------------------------------------------
+
+
+def _acc(result: dict | None) -> str:
+    if result is None or result["status"] != "learned":
+        return "–"
+    if result.get("scored") is None:
+        return f"({result.get('score_failure') or 'not scored'})"
+    return f"{result['scored']:.3f}"
+
+
+def _cpu(result: dict | None) -> str:
+    if result is None or result["status"] != "learned":
+        return "–"
+    return f"{result['cpu']:.1f}"
+
+
+def _note(name: str, results: dict, popper: dict | None, timeout: float) -> str:
+    notes = []
+    for label, result in results.items():
+        if result["status"] != "learned":
+            notes.append(f"{label}: {result['error']}")
+        elif result.get("timed_out"):
+            notes.append(f"{label}: FOIL time limit")
+        elif result.get("scored") is not None and abs(result["scored"] - result["accuracy"]) > 1e-9:
+            notes.append(f"{label}: Theory.score says {result['accuracy']:.3f}")
+    if popper is not None:
+        if popper["status"] != "learned":
+            notes.append(f"Popper: {popper['error']}")
+        elif popper["timed_out"]:
+            notes.append(f"Popper: best at its {timeout:.0f} s timeout")
+    text = "; ".join(dict.fromkeys(notes))
+    return text.replace("|", "\\|")
+
+
+def _solved(result: dict | None) -> bool:
+    return bool(result and result["status"] == "learned" and result.get("scored") == 1.0)
+
+
+def report(rows: list, root: Path, popper: Path | None, timeout: float, command: str) -> str:
+    learned = sum(r[1]["default"]["status"] == "learned" for r in rows)
+    names = [r[0] for r in rows]
+    solved = {label: [n for n, res, _ in rows if _solved(res[label])] for label in SETTINGS}
+    lines = [
+        "# FOIL on Popper's example directories (Prolog background included)"
+        + (", beside Popper" if popper else ""),
+        "",
+        f"Written by `{command}` on {datetime.now(UTC):%Y-%m-%d %H:%M} UTC, {platform.node()}, "
+        f"Python {platform.python_version()}, {os.cpu_count()} cores (shared, loaded); "
+        "SWI-Prolog child processes for the Prolog part of bk.pl. One run per setting. "
+        f"{len(rows)} directories: {learned} read and learned by foilkit, "
+        f"{len(rows) - learned} stopped with the error shown.",
+        "",
+        "Training accuracy is on the task's own examples (the closed world of the target's "
+        "types where exs.pl has no negatives), by one scorer for every program "
+        "(`bench.prolog_score`, SWI-Prolog); a note gives foilkit's own `Theory.score` "
+        "where it differs. CPU s: foilkit's worker process plus its swipl child, read + "
+        "learn + score; Popper's whole process, from wait4.",
+        "",
+    ]
+    if popper:
+        popper_solved = [n for n, _, p in rows if _solved(p)]
+        lines += [
+            f"Popper: `popper.py DIR --timeout {timeout:.0f}` (Popper's checkout "
+            f"{popper.name}; Python packages in ~/.cache/foilkit-peers/popper-venv, "
+            "SWI-Prolog 9.2 for janus_swi). Its last printed program is scored; one that "
+            "ran to its timeout is its best so far.",
+            "",
+        ]
+    else:
+        popper_solved = []
+        lines += ["Popper was not run (no `--popper`): no Popper figures.", ""]
+    lines += [
+        "Correct on every training example (scored 1.000): "
+        + ", ".join(f"foilkit {label} {len(v)} of {len(names)}" for label, v in solved.items())
+        + (f", Popper {len(popper_solved)} of {len(names)}" if popper else "") + ".",
+        "",
+    ]
+    header = ("| directory | examples +/− | Prolog predicates | default: train acc | CPU s "
+              "| mdl=False: train acc | CPU s |")
+    rule = "|---|---|---|---|---|---|---|"
+    if popper:
+        header += " Popper: train acc | CPU s |"
+        rule += "---|---|"
+    lines += [header + " note |", rule + "---|"]
+    for name, results, popper_result in rows:
+        default = results["default"]
+        ex = default.get("examples")
+        ex_text = f"{ex[0]}/{ex[1]}" if ex else "–"
+        cells = [f"{name}{' (list task)' if name in LIST_TASKS else ''}", ex_text,
+                 str(len(default.get("prolog", ())))]
+        for result in results.values():
+            cells += [_acc(result), _cpu(result)]
+        if popper:
+            cells += [_acc(popper_result), _cpu(popper_result)]
+        note = _note(name, results, popper_result, timeout).replace(str(root) + "/", "")
+        lines.append("| " + " | ".join(cells) + f" | {note} |")
+    lines += ["", "## Theories learned on the list tasks", ""]
+    for name, results, _ in rows:
+        if name not in LIST_TASKS:
+            continue
+        for label, result in results.items():
+            if result["status"] != "learned":
+                continue
+            lines += [f"### {name}, {label}: training accuracy {_acc(result)}", "", "```prolog",
+                      result["theory"] or "% (no clause)", "```", ""]
+    return "\n".join(lines) + "\n"
 
 
 def main(argv: list[str]) -> None:
     if argv[:1] == ["--worker"]:
         worker(argv[1], argv[2])
         return
-    root = Path(argv[0]) if argv else DEFAULT
-    dirs = sorted(p for p in root.iterdir() if p.is_dir())
+    parser = argparse.ArgumentParser(prog="python -m bench.prolog_tasks")
+    parser.add_argument("examples", nargs="?", type=Path, help="Popper's examples/ folder")
+    parser.add_argument("--popper", type=Path, help="a built Popper checkout (popper.py)")
+    parser.add_argument("--popper-timeout", type=float, default=60.0,
+                        help="Popper's own --timeout, seconds (default 60)")
+    parser.add_argument("--only", nargs="*", help="only these directories")
+    args = parser.parse_args(argv)
+    root = args.examples or (args.popper / "examples" if args.popper else DEFAULT)
+    dirs = sorted(p for p in root.iterdir()
+                  if p.is_dir() and (not args.only or p.name in args.only))
     rows = []
     for path in dirs:
-        default = run(path, {})
-        no_mdl = run(path, {"mdl": False})
-        rows.append((path.name, default, no_mdl))
-        print(f"{path.name:34} {default['status']:8} {_cell(default)} {_cell(no_mdl)} "
-              f"{default.get('error', '')[:90]}", flush=True)
-    learned = sum(r[1]["status"] == "learned" for r in rows)
-    lines = [
-        "# FOIL on Popper's example directories (Prolog background included)",
-        "",
-        f"Written by `python -m bench.prolog_tasks` on {date.today()}, {platform.node()}, "
-        f"Python {platform.python_version()}, {os.cpu_count()} cores (shared, loaded); "
-        f"SWI-Prolog child processes for the Prolog part of bk.pl. One run per setting. "
-        f"{len(rows)} directories: {learned} read and learned, "
-        f"{len(rows) - learned} stopped with the error shown.",
-        "",
-        "Training accuracy is on the task's own examples (Theory.score). CPU is the worker "
-        "process plus its swipl child, read + learn + score. Popper was not run in this "
-        "bench: no Popper figures.",
-        "",
-        "| directory | examples +/− | Prolog predicates | default: train acc | CPU s "
-        "| mdl=False: train acc | CPU s | note |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for name, default, no_mdl in rows:
-        ex = default.get("examples")
-        ex_text = f"{ex[0]}/{ex[1]}" if ex else "–"
-        prolog = len(default.get("prolog", ()))
-        acc, cpu = _cell(default)
-        acc2, cpu2 = _cell(no_mdl)
-        note = default.get("error", "") or no_mdl.get("error", "")
-        if default.get("timed_out"):
-            note = "FOIL time limit"
-        mark = " (list task)" if name in LIST_TASKS else ""
-        note = note.replace("|", "\\|").replace(str(root) + "/", "")
-        lines.append(f"| {name}{mark} | {ex_text} | {prolog} | {acc} | {cpu} | {acc2} | {cpu2} "
-                     f"| {note} |")
-    lines += ["", "## Theories learned on the list tasks (mdl=False)", ""]
-    for name, _, no_mdl in rows:
-        if name in LIST_TASKS and no_mdl["status"] == "learned":
-            correct = "correct on all its examples" if no_mdl["accuracy"] == 1.0 else (
-                f"training accuracy {no_mdl['accuracy']:.3f}")
-            lines += [f"### {name}: {correct}", "", "```prolog", no_mdl["theory"], "```", ""]
-    atomic_write(RESULTS, "\n".join(lines) + "\n")
+        case, read_error = _case(path)
+        results = {label: run(path, settings) for label, settings in SETTINGS.items()}
+        for result in results.values():
+            _scored(case, result)
+        popper = None
+        if args.popper:
+            popper = (run_popper(case, args.popper, args.popper_timeout) if case else
+                      {"status": "error", "error": f"not scored: {read_error}"})
+        if case is not None:
+            _close(case)
+        rows.append((path.name, results, popper))
+        print(f"{path.name:34} " + " ".join(f"{_acc(r)} {_cpu(r)}" for r in results.values())
+              + (f" | Popper {_acc(popper)} {_cpu(popper)}" if popper else "")
+              + f" {results['default'].get('error', '')[:90]}", flush=True)
+    command = "nice python -m bench.prolog_tasks" + (
+        f" --popper ~/.cache/foilkit-peers/{args.popper.name} --popper-timeout "
+        f"{args.popper_timeout:.0f}" if args.popper else "")
+    text = report(rows, root, args.popper, args.popper_timeout, command)
+    if args.only:
+        print(text)
+        return
+    atomic_write(RESULTS, text)
     print(f"wrote {RESULTS}")
 
 

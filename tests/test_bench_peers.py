@@ -95,3 +95,27 @@ def test_scored_program_renames_predicates_away_from_builtins():
     assert "t_sort(A,B) :- t_append(A,B)." in text
     assert "t_append(a,b)." in text and "ex(t_sort(a,a))." in text
     assert ":- table(t_sort/2)." in text
+
+
+def test_prolog_tasks_scores_every_program_with_one_scorer(tmp_path):
+    from bench import prolog_tasks
+
+    task_dir = tmp_path / "examples" / "tiny"
+    task_dir.mkdir(parents=True)
+    (task_dir / "bk.pl").write_text("p(a).\np(b).\nq(c).\n")
+    (task_dir / "exs.pl").write_text("pos(f(a)).\npos(f(b)).\nneg(f(c)).\n")
+    case, error = prolog_tasks._case(task_dir)
+    assert error is None
+    ours = {"status": "learned", "accuracy": 1.0, "theory": "f(A) :- p(A).", "cpu": 0.5,
+            "examples": [2, 1], "prolog": []}
+    prolog_tasks._scored(case, ours)
+    assert ours["scored"] == 1.0
+    partial = {**ours, "theory": "f(A) :- q(A)."}
+    prolog_tasks._scored(case, partial)
+    assert partial["scored"] == 0.0  # the scorer's figure, not the worker's own
+    popper = {"status": "error", "error": "no solution | none", "cpu": 1.0}
+    rows = [("tiny", {"default": ours, "mdl=False": partial}, popper)]
+    text = prolog_tasks.report(rows, tmp_path / "examples", tmp_path / "popper", 60, "cmd")
+    assert "foilkit default 1 of 1, foilkit mdl=False 0 of 1, Popper 0 of 1" in text
+    assert "mdl=False: Theory.score says 1.000" in text
+    assert "Popper: no solution \\| none" in text

@@ -28,7 +28,8 @@ Measured against it:
   steps, vy on all), on the test blocks. Where the revised model and the
   batch fit pick different modes, the steps are listed with whose pick fits
   (a difference of one step on the hard mask moves the error ratio by a few
-  thousandths).
+  thousandths). The batch fits of the same blocks in the protocol's other four
+  presentation orders show how far two batch fits differ among themselves.
 
 CPU seconds (time.process_time) of the updates only; the spatial facts of
 every block are computed once beforehand and shared.
@@ -173,6 +174,11 @@ def compare(target, params, p, order, blocks, facts, test, test_facts, hard,
             data, facts=rows))
         costs[k] = seconds
     refit = _trapezoid(costs, n)
+    # The yardstick of "close to a batch fit": batch fits of the same blocks presented in
+    # the protocol's other orders (the segmenter's EM goes through the examples in order).
+    others = [scores(ModalModel(target, **params).fit(
+        p.train.blocks([int(b) for b in o]), facts=[f for b in o for f in facts[int(b)]]),
+        test, test_facts, hard) for o in p.orders[1:]]
     estimated = "" if every == 1 else f" (estimated from {len(points)} refits)"
     results = {way: scores(m, test, test_facts, hard) for way, (m, _, _) in runs.items()}
     results["batch"] = scores(batch, test, test_facts, hard)
@@ -184,6 +190,15 @@ def compare(target, params, p, order, blocks, facts, test, test_facts, hard,
         r = results[way]
         rows.append(f"{target} | {label} | {seconds:.1f} | {r['modes']} | "
                     f"{r['accuracy']:.4f} | {r['ratio']:.4g} |")
+    spread = [results["batch"], *others]
+    span = {k: (min(r[k] for r in spread), max(r[k] for r in spread))
+            for k in ("accuracy", "ratio")}
+    rows.append(f"{target} | batch fits in the {len(spread)} presentation orders (min-max) | "
+                f"| {'-'.join(str(m) for m in sorted({r['modes'] for r in spread}))} | "
+                f"{span['accuracy'][0]:.4f}-{span['accuracy'][1]:.4f} | "
+                f"{span['ratio'][0]:.4g}-{span['ratio'][1]:.4g} |")
+    no_worse = (results["revise"]["accuracy"] >= span["accuracy"][0]
+                and results["revise"]["ratio"] <= span["ratio"][1])
     share = runs["revise"][1] / refit
     # Signed, revise minus batch: the target is absolute, but a reader should see which
     # way a miss goes (the revised model can be the better one).
@@ -194,7 +209,10 @@ def compare(target, params, p, order, blocks, facts, test, test_facts, hard,
         f"{'met' if share <= GOALS['ratio'] else 'NOT met'}; revised minus batch: accuracy "
         f"{d_acc:+.4f}, error ratio {d_ratio:+.4g} — "
         f"{'met' if max(abs(d_acc), abs(d_ratio)) <= GOALS['close'] else 'NOT met'}"
-        f"{disagreements(runs['revise'][0], batch, test, test_facts, hard)}. "
+        f"{disagreements(runs['revise'][0], batch, test, test_facts, hard)}; the batch fits "
+        f"of the {len(spread)} orders span accuracy {span['accuracy'][1] - span['accuracy'][0]:.4f}"
+        f" and error ratio {span['ratio'][1] - span['ratio'][0]:.4g}; the revised model is "
+        f"{'no worse' if no_worse else 'worse'} than the worst of them in both. "
         f"Pair updates: {runs['revise'][2]}.")
     return rows, verdict
 

@@ -18,7 +18,8 @@ from foilkit import FoilkitError, evaluate, parse_program
 from foilkit.facts.bindings import Lit, Store, Table, extend, extension_counts
 from foilkit.facts.factbase import FactBase
 from foilkit.facts.keysets import row_keys
-from foilkit.learning.theory import _compile, least_model
+from foilkit.learning.fixpoint import least_model
+from foilkit.learning.theory import _compile
 from tests.shared_data import DATA
 
 PROGRAMS = [
@@ -93,9 +94,9 @@ def test_a_join_past_max_rows_raises():
 
 
 def test_fixpoint_too_costly_to_evaluate_raises_instead_of_exhausting_memory(monkeypatch):
-    from foilkit.learning import theory
+    from foilkit.learning import fixpoint
 
-    monkeypatch.setattr(theory, "CALL_LIMIT", 1_000)
+    monkeypatch.setattr(fixpoint, "CALL_LIMIT", 1_000)
     bk, nodes = random_graph(1, nodes=30, edges=200)
     # `path(A,C)` with C unbound joins every pair: past the (lowered) limit.
     program = parse_program(

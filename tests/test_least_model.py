@@ -17,7 +17,7 @@ import pytest
 from foilkit.facts.bindings import Lit, Store
 from foilkit.facts.factbase import FactBase
 from foilkit.facts.keysets import row_keys
-from foilkit.learning.theory import _project_existentials, derive, least_model, proves
+from foilkit.learning.fixpoint import _project_existentials, derive, least_model, proves
 
 KEY = ("t", 2)
 

@@ -8,7 +8,7 @@ from foilkit import FoilkitError, Task, Theory, parse_program
 from foilkit.facts.bindings import Lit
 from foilkit.facts.factbase import FactBase
 from foilkit.language.terms import Atom, Const
-from foilkit.learning.theory import clause_from_lits, var_name
+from foilkit.learning.clauses import clause_from_lits, var_name
 
 
 def chain(n: int) -> FactBase:

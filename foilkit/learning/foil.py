@@ -33,6 +33,8 @@ from ..facts.bindings import Lit, Store, body_covers, covered_examples
 from ..facts.keysets import row_keys
 from . import mdl
 from .candidates import without_literal
+from .clauses import clause_from_lits
+from .fixpoint import derive
 from .grow import Clause, Grower
 from .problem import Problem, build_problem
 from .pruning import prune_theory
@@ -40,7 +42,7 @@ from .recursion import Measure, calls_target, measure_after
 from .safe_clauses import bind_head_variables
 from .search import beam_clause
 from .task import Task
-from .theory import Theory, clause_from_lits, derive
+from .theory import Theory
 from .trace import Trace
 
 # Literals per clause of the beam search when the task sets no max_body.

@@ -17,9 +17,9 @@ from ..errors import FoilkitError
 from ..facts.bindings import Lit, Store, body_covers
 from . import mdl
 from .candidates import without_literal
+from .fixpoint import proves
 from .problem import Problem
 from .recursion import Measure, calls_target, measure_after
-from .theory import proves
 
 
 def _errors(covered_by, bodies, is_pos) -> int:

@@ -29,7 +29,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..facts.bindings import Lit, Table, existence_only, extend
-from .theory import CALL_LIMIT
+from .fixpoint import CALL_LIMIT
 
 # Head position -> how the call's argument there compares with the head's: SAME (the
 # head's own variable), None (smaller as a number), or the (head value, call value)

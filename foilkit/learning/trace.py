@@ -28,7 +28,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..facts.bindings import Lit, Table, covered_examples
-from .theory import clause_from_lits
+from .clauses import clause_from_lits
 
 
 class Trace:

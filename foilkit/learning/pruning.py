@@ -129,9 +129,11 @@ def prune_theory(
                     bodies[k], bits[:], current = trial, new_bits, new
 
     # Each literal trial evaluates the whole theory (to its fixpoint when it is
-    # recursive), so the clauses that are going to go are dropped before the
-    # others are pruned; recursive clauses are pruned first, since they may only
-    # pay for themselves once pruned.
+    # recursive), so the clauses that are going to go are dropped before any
+    # literal is tried (under 5% noise a recursive theory grows 20 and more clauses
+    # that do not pay), and again before the others are pruned; recursive clauses
+    # are pruned first, since they may only pay for themselves once pruned.
+    drop_clauses()
     prune_literals([k for k, body in enumerate(bodies) if calls_target(body, problem.target)])
     drop_clauses()
     prune_literals(list(range(len(clauses))))

@@ -4,9 +4,23 @@ import numpy as np
 import pytest
 
 from foilkit.facts import keysets
-from foilkit.facts.keysets import DenseKeySet, HashKeySet, KeyInterner, KeySet, MarkKeySet, RowCodec
+from foilkit.facts.keysets import (
+    DenseKeySet,
+    HashKeySet,
+    KeyInterner,
+    KeySet,
+    MarkKeySet,
+    RowCodec,
+    SortedKeySet,
+)
 
-SETS = [lambda: MarkKeySet(5000), lambda: DenseKeySet(5000), HashKeySet, lambda: KeySet(5000)]
+SETS = [
+    lambda: MarkKeySet(5000),
+    lambda: DenseKeySet(5000),
+    HashKeySet,
+    SortedKeySet,
+    lambda: KeySet(5000),
+]
 
 
 @pytest.mark.parametrize("make", SETS)
@@ -37,6 +51,14 @@ def test_hash_set_grows_and_keeps_every_key():
     assert sorted(keys.keys().tolist()) == sorted(set(batch.tolist()))
 
 
+def test_sorted_set_keeps_its_keys_when_the_caller_reuses_the_batch():
+    keys = SortedKeySet()
+    batch = np.arange(0, 100, 3)
+    keys.add_new(batch)
+    batch[:] = -1
+    assert keys.contains(np.arange(0, 100, 3)).all() and keys.count == 34
+
+
 def test_keyset_switches_to_a_bitmap_when_that_is_smaller(monkeypatch):
     monkeypatch.setattr(keysets, "MARKS_MAX", 1 << 8)
     monkeypatch.setattr(keysets, "DENSE_START", 1 << 10)
@@ -44,10 +66,10 @@ def test_keyset_switches_to_a_bitmap_when_that_is_smaller(monkeypatch):
     assert not keys.dense
     keys.add_new(np.arange(0, 1 << 15, 1 << 7))
     assert not keys.dense
-    keys.add_new(np.arange(0, 1 << 16, 1 << 6))
+    keys.add_new(np.arange(0, 1 << 16, 1 << 4))
     assert keys.dense
-    assert len(keys) == 1 << 10
-    assert keys.contains(np.array([0, 64, 65])).tolist() == [True, True, False]
+    assert len(keys) == 1 << 12
+    assert keys.contains(np.array([0, 16, 17])).tolist() == [True, True, False]
 
 
 def test_interner_gives_dense_stable_ids():

@@ -25,6 +25,7 @@ import numpy as np
 from ..facts.factbase import FactBase, SymbolTable
 from ..facts.joins import KeyedIndex, Pattern
 from ..facts.keysets import KeySet, RowCodec
+from .costs import Stats
 
 #: Ids interned during evaluation (arithmetic results) fit below the radix until this many.
 _SLACK = 16
@@ -37,6 +38,8 @@ class Relation:
         self.arity = arity
         self.symbols = symbols
         self.chunks: list[np.ndarray] = []
+        #: Rows in `chunks`.
+        self._size = 0
         self.delta = np.empty((0, arity), dtype=np.int64)
         self.codec: RowCodec | None = None
         self.keyset: KeySet | None = None
@@ -46,6 +49,12 @@ class Relation:
         self._delta_indexes: dict[Pattern, KeyedIndex] = {}
         #: New rows of this round not yet committed: keys, or rows when not `encoded`.
         self._staged: list[np.ndarray] = []
+        #: Per column, a mark per id seen, and the number marked; chunks counted.
+        self._seen: list[np.ndarray] = [np.zeros(0, dtype=bool) for _ in range(arity)]
+        self._distinct = [0] * arity
+        self._counted = 0
+        #: The chunk whose rows `delta` is (saves decoding it again), -1 if none.
+        self._delta_chunk = -1
 
     @classmethod
     def stored(cls, rows: np.ndarray, symbols: SymbolTable) -> Relation:
@@ -53,6 +62,7 @@ class Relation:
         rel = cls(rows.shape[1], symbols)
         if len(rows):
             rel.chunks.append(rows)
+            rel._size = len(rows)
         return rel
 
     @classmethod
@@ -67,7 +77,7 @@ class Relation:
         return self.codec is not None and self.codec.decodable
 
     def __len__(self) -> int:
-        return sum(len(c) for c in self.chunks)
+        return self._size
 
     def _set_codec(self, radix: int) -> None:
         self.codec = RowCodec(self.arity, radix)
@@ -129,6 +139,8 @@ class Relation:
         new = staged[0] if len(staged) == 1 else np.concatenate(staged)
         self.delta = self.codec.decode(new) if self.codec.positional else new
         self.chunks.append(new)
+        self._size += len(new)
+        self._delta_chunk = len(self.chunks) - 1
         return self.delta
 
     def add_rows(self, rows: np.ndarray) -> np.ndarray:
@@ -140,6 +152,8 @@ class Relation:
         self._set_codec(radix)
         self.chunks, self._rows = [], None
         self._indexes.clear()
+        self._seen = [np.zeros(0, dtype=bool) for _ in range(self.arity)]
+        self._distinct, self._counted, self._delta_chunk = [0] * self.arity, 0, -1
         self._staged = []
         if len(rows):
             keys = self.codec.encode([rows[:, c] for c in range(self.arity)])
@@ -153,6 +167,42 @@ class Relation:
     def chunk_rows_of(self, chunk: np.ndarray) -> np.ndarray:
         """The rows of a chunk of this relation (keys or rows)."""
         return self.codec.decode(chunk) if self.encoded else chunk
+
+    def stats(self) -> Stats:
+        """Rows and distinct values per column, for the planner (foilkit/datalog/costs.py)."""
+        while self._counted < len(self.chunks):
+            i = self._counted
+            rows = self.delta if i == self._delta_chunk else self.chunk_rows(i)
+            for c in range(self.arity):
+                self._distinct[c] += self._mark(c, rows[:, c])
+            self._counted += 1
+        return Stats(len(self), self._distinct)
+
+    def _mark(self, c: int, values: np.ndarray) -> int:
+        """Mark `values` as seen in column `c`; how many distinct ones are new."""
+        if not len(values):
+            return 0
+        seen = self._seen[c]
+        top = int(values.max()) + 1
+        if top > len(seen):
+            grown = np.zeros(max(top, 2 * len(seen)), dtype=bool)
+            grown[: len(seen)] = seen
+            seen = self._seen[c] = grown
+        fresh = values[~seen[values]]
+        if not len(fresh):
+            return 0
+        seen[fresh] = True
+        # Counting the marks costs a pass over them, sorting the fresh ids a sort:
+        # whichever is smaller.
+        if 8 * len(fresh) > len(seen):
+            return int(np.count_nonzero(seen)) - self._distinct[c]
+        fresh = np.sort(fresh)
+        return int(np.count_nonzero(fresh[1:] != fresh[:-1])) + 1
+
+    def delta_stats(self) -> Stats:
+        """`stats` of the last delta: its rows; distinct counts at most the whole's."""
+        n = len(self.delta)
+        return Stats(n, [min(n, d) for d in self.stats().distinct], delta=True)
 
     def index(self, pattern: Pattern) -> KeyedIndex:
         """An index of this relation for `pattern`, caught up with every chunk."""

@@ -42,6 +42,7 @@ from ..errors import DatalogError
 from ..facts.factbase import FactBase
 from ..language.terms import Clause, Const, Program
 from .arith import EvalError
+from .costs import order
 from .deltas import Relation
 from .plans import Plan, plan
 from .safety import FlatRule, flatten, rule_error
@@ -162,6 +163,8 @@ class _Engine:
         self.facts = facts
         self.symbols = facts.symbols
         self.rels: dict[Key, Relation] = {}
+        self._orders: dict[tuple, tuple[int, ...]] = {}
+        self._plans: dict[tuple, Plan] = {}
 
     def relation(self, key: Key) -> Relation:
         rel = self.rels.get(key)
@@ -179,9 +182,23 @@ class _Engine:
                 self.rels[key].export(self.facts, key)
 
     def _plan(self, rule: FlatRule, delta: int | None = None) -> Plan:
-        keys = {a.key for a in rule.positive}
-        sizes = {k: len(self.relation(k)) for k in keys}
-        return plan(rule, self.symbols, sizes, delta)
+        """The plan of `rule` (reading the delta of atom `delta`) for the relations'
+        current sizes. Orders are kept per power-of-two size class and plans per
+        order: a stratum of thousands of small rounds plans a few times."""
+        stats = [
+            self.relation(a.key).delta_stats() if i == delta else self.relation(a.key).stats()
+            for i, a in enumerate(rule.positive)
+        ]
+        classes = tuple(
+            (s.rows.bit_length(), *(d.bit_length() for d in s.distinct)) for s in stats
+        )
+        known = self._orders.get((id(rule), delta, classes))
+        if known is None:
+            known = self._orders[id(rule), delta, classes] = tuple(order(rule, stats))
+        made = self._plans.get((id(rule), delta, known))
+        if made is None:
+            made = self._plans[id(rule), delta, known] = plan(rule, self.symbols, known, delta)
+        return made
 
     def _derive(self, plans: list[Plan]) -> None:
         """Run `plans`, staging what they derive into their head relations."""
@@ -210,13 +227,17 @@ class _Engine:
             rel.delta = np.concatenate([initial[key], new]) if len(initial[key]) else new
         if not recursive:
             return
-        plans = [
-            self._plan(rule, i)
-            for rule in recursive
-            for i, atom in enumerate(rule.positive)
-            if atom.key in members
-        ]
         while any(len(self.rels[key].delta) for key in component):
-            self._derive(plans)
+            # Planned again each round: the join order depends on the sizes of the
+            # stratum's own relations, which start empty (a plan made before the first
+            # round would probe a relation that grows large first).
+            self._derive(
+                [
+                    self._plan(rule, i)
+                    for rule in recursive
+                    for i, atom in enumerate(rule.positive)
+                    if atom.key in members
+                ]
+            )
             for key in component:
                 self.rels[key].commit()

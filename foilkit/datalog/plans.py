@@ -1,20 +1,22 @@
 """Plan a flat rule body as a sequence of vectorised steps over a binding table.
 
-The planner is greedy: filters and assignments run as soon as their variables
-are bound (they only shrink or widen the table), negations as soon as their
-shared variables are bound, and the next positive atom is the one that shares
-the most bound arguments, then the smallest. In a semi-naive variant the
-delta atom goes first, so each round's work is proportional to its delta.
+Filters and assignments run as soon as their variables are bound (they only
+shrink or widen the table), negations as soon as their shared variables are
+bound, and the positive atoms in the order of least estimated cost
+(foilkit/datalog/costs.py), from the sizes and distinct counts of what each
+reads. In a semi-naive variant one atom reads the last round's delta; it goes
+first when the delta is small, but a large delta may be probed after a
+selective join of whole relations.
 
-A plan runs against a `Database` (relations by predicate, see datalog.py):
+A plan runs against a `Database` (relations by predicate, see engine.py):
 
-    p = plan(rule, symbols, sizes, delta=0)   # atom 0 reads the last delta
+    p = plan(rule, symbols, [0, 1], delta=0)  # atom 0 first, reading the last delta
     for cols, n in p.run(db): ...            # the head's columns, n derivations
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 
 import numpy as np
 
@@ -30,7 +32,7 @@ Key = tuple[str, int]
 #: into pieces that run through the rest of the plan one by one, so the memory of
 #: intermediate results is bounded whatever a rule's fan-out (the derivations of
 #: each piece are deduplicated into the head relation before the next is made).
-MAX_ROWS = 1 << 21
+MAX_ROWS = 1 << 19
 
 
 # A Database is anything with `.symbols` (a SymbolTable) and `.relation(key) -> Relation`
@@ -232,12 +234,13 @@ def _negation_step(atom: FlatAtom, local: frozenset[Var], slots, symbols) -> Neg
 
 
 def plan(
-    rule: FlatRule, symbols: SymbolTable, sizes: Mapping[Key, int], delta: int | None = None
+    rule: FlatRule, symbols: SymbolTable, atoms: Sequence[int], delta: int | None = None
 ) -> Plan:
-    """Steps for `rule`; with `delta`, positive atom number `delta` reads the last delta."""
+    """Steps for `rule`, its positive atoms joined in the order `atoms` (see
+    foilkit/datalog/costs.py); with `delta`, positive atom number `delta` reads
+    the last delta."""
     slots: dict[Var, int] = {}
     steps: list[Step] = []
-    atoms = list(range(len(rule.positive)))
     negations = list(range(len(rule.negative)))
     tests: list[Test] = list(rule.tests)
 
@@ -276,21 +279,9 @@ def plan(
                     negations.remove(i)
                     progress = True
 
-    def score(i: int) -> tuple:
-        atom = rule.positive[i]
-        known = sum(1 for a in atom.args if isinstance(a, Const) or a in slots)
-        shares = any(isinstance(a, Var) and a in slots for a in atom.args)
-        return (not shares and bool(slots), -known, sizes.get(atom.key, 0), i)
-
     settle()
-    if delta is not None:
-        steps.append(_atom_step(rule.positive[delta], slots, symbols, True))
-        atoms.remove(delta)
-        settle()
-    while atoms:
-        best = min(atoms, key=score)
-        steps.append(_atom_step(rule.positive[best], slots, symbols, False))
-        atoms.remove(best)
+    for i in atoms:
+        steps.append(_atom_step(rule.positive[i], slots, symbols, i == delta))
         settle()
     # Safety checking guarantees everything was placed; this guards the planner itself.
     assert not tests and not negations, f"unplaced literals in {rule.clause}"

@@ -106,13 +106,15 @@ class Pattern:
 
 class _Run:
     """Keys in sorted order with the matching rows' output columns; small dense key
-    ranges also get direct offsets (CSR) instead of binary search."""
+    ranges also get direct offsets (CSR) instead of binary search, and then the
+    sorted keys themselves are not kept (the offsets say them)."""
 
-    __slots__ = ("keys", "cols", "offsets", "distinct", "most", "where", "_lo", "_hi")
+    __slots__ = ("keys", "size", "cols", "offsets", "distinct", "most", "where", "_lo", "_hi")
 
     def __init__(self, keys: np.ndarray, cols: Sequence[np.ndarray]) -> None:
         order = np.argsort(keys, kind="stable")
-        self.keys = keys = keys[order]
+        keys = keys[order]
+        self.size = len(keys)
         self.cols = [c[order] for c in cols]
         change = keys[1:] != keys[:-1]
         #: Every key at most once (a functional lookup): matches need no expansion.
@@ -125,6 +127,8 @@ class _Run:
         #: With distinct keys and offsets: the position of each key, -1 if absent (the
         #: last entry, where probes past the end clip to, is -1 too).
         self.where = None
+        #: The sorted keys, None when the offsets stand for them.
+        self.keys = keys
         # Offsets cost 8 bytes per possible key: worth it when the range is small
         # (one-column keys are constant ids, so usually it is).
         if len(keys) and 0 <= keys[0] and keys[-1] <= max(4 * len(keys), _CSR_MIN):
@@ -137,6 +141,12 @@ class _Run:
             if self.distinct:
                 self.where = np.full(top + 1, -1, dtype=np.int64)
                 self.where[keys] = np.arange(len(keys))
+            self.keys = None
+
+    def sorted_keys(self) -> np.ndarray:
+        if self.keys is not None:
+            return self.keys
+        return np.repeat(np.arange(len(self.offsets) - 1), np.diff(self.offsets))
 
     def bounds(self, probe: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For each probe key (never negative), the slice [lo, hi) of equal keys."""
@@ -202,12 +212,12 @@ class KeyedIndex:
         self.size += len(rows)
         # Merge while the newer run is at least half the older: O(log n) runs, each
         # row merged O(log n) times; the stable sort finds the two sorted runs.
-        while len(self.runs) > 1 and 2 * len(self.runs[-1].keys) >= len(self.runs[-2].keys):
+        while len(self.runs) > 1 and 2 * self.runs[-1].size >= self.runs[-2].size:
             newer = self.runs.pop()
             older = self.runs.pop()
             self.runs.append(
                 _Run(
-                    np.concatenate([older.keys, newer.keys]),
+                    np.concatenate([older.sorted_keys(), newer.sorted_keys()]),
                     [np.concatenate(pair) for pair in zip(older.cols, newer.cols, strict=True)],
                 )
             )

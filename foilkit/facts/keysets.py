@@ -5,11 +5,13 @@ by re-sorting a whole relation. Three layouts share one interface:
 
 - `MarkKeySet` (an int32 mark per possible key: no sort at all) and
   `DenseKeySet` (one bit per possible key), for small key spaces;
+- `SortedKeySet`: sorted runs of keys merged as they grow (8 bytes a key), for
+  large or unknown spaces;
 - `HashKeySet`: open addressing with linear probing, probed for a whole batch at
-  once, for large or unknown spaces.
+  once (the `KeyInterner` finds ids through its slots).
 
-`KeySet` picks by the size of the key space, and switches from a hash table to
-the bitmap when the table would use more memory than it.
+`KeySet` picks by the size of the key space, and switches from sorted runs to
+the bitmap when the runs would use more memory than it.
 
     >>> import numpy as np
     >>> ks = KeySet(space=100)
@@ -45,7 +47,8 @@ def _unique_with_index(keys: np.ndarray, return_index: bool):
     if presorted:
         order = np.arange(len(keys)) if return_index else None
     elif return_index:
-        order = np.argsort(keys, kind="stable")
+        # Any occurrence of a repeated key will do: the unstable sort is twice as fast.
+        order = np.argsort(keys)
         keys = keys[order]
     else:
         keys = np.sort(keys)
@@ -210,25 +213,78 @@ class HashKeySet:
         return self.table[self.table != _EMPTY]
 
 
+class SortedKeySet:
+    """Sorted runs of unique keys, a newer run merged into the older while it is at
+    least half its size (so O(log n) runs, each key merged O(log n) times).
+
+    8 bytes a key, a quarter of a hash table's at load 1/4; a batch is sorted
+    once and then probed in order, which keeps the binary searches in cache.
+    """
+
+    def __init__(self) -> None:
+        self.runs: list[np.ndarray] = []
+        self.count = 0
+
+    def contains(self, keys: np.ndarray) -> np.ndarray:
+        found = np.zeros(len(keys), dtype=bool)
+        for run in self.runs:
+            pos = np.searchsorted(run, keys)
+            np.minimum(pos, len(run) - 1, out=pos)
+            found |= run[pos] == keys
+        return found
+
+    def add_new(self, keys: np.ndarray, return_index: bool = False):
+        """Insert `keys`; the sorted unique keys that were absent (and a position of each)."""
+        new, first = _unique_with_index(keys, return_index)
+        # Oldest (largest) run first: each run is probed only with what the others missed.
+        for run in self.runs:
+            if not len(new):
+                break
+            pos = np.searchsorted(run, new)
+            np.minimum(pos, len(run) - 1, out=pos)
+            fresh = run[pos] != new
+            if not fresh.all():
+                new = new[fresh]
+                if return_index:
+                    first = first[fresh]
+        if len(new):
+            # Runs are never written to, but the caller's array may be.
+            self.runs.append(new.copy() if np.may_share_memory(new, keys) else new)
+            self.count += len(new)
+            runs = self.runs
+            while len(runs) > 1 and 2 * len(runs[-1]) >= len(runs[-2]):
+                newer, older = runs.pop(), runs.pop()
+                merged = np.concatenate([older, newer])
+                # Two sorted runs: the stable sort (a merge) finds them.
+                merged.sort(kind="stable")
+                runs.append(merged)
+        if return_index:
+            return new, first
+        return new
+
+    def keys(self) -> np.ndarray:
+        return np.concatenate(self.runs) if self.runs else np.empty(0, dtype=np.int64)
+
+
 class KeySet:
     """Keys in `range(space)` (or any non-negative int64 when `space` is None)."""
 
     def __init__(self, space: int | None = None) -> None:
         self.space = space
-        self._impl: MarkKeySet | DenseKeySet | HashKeySet
+        self._impl: MarkKeySet | DenseKeySet | SortedKeySet
         if space is not None and space <= MARKS_MAX:
             self._impl = MarkKeySet(space)
         elif space is not None and space <= DENSE_START:
             self._impl = DenseKeySet(space)
         else:
-            self._impl = HashKeySet()
+            self._impl = SortedKeySet()
 
     def __len__(self) -> int:
         return self._impl.count
 
     @property
     def dense(self) -> bool:
-        return not isinstance(self._impl, HashKeySet)
+        return not isinstance(self._impl, SortedKeySet)
 
     def contains(self, keys: np.ndarray) -> np.ndarray:
         return self._impl.contains(keys)
@@ -241,12 +297,12 @@ class KeySet:
         """
         out = self._impl.add_new(np.asarray(keys, dtype=np.int64), return_index)
         impl = self._impl
-        # A hash slot costs 256 bits at load 1/4: past space/256 keys the bitmap is smaller.
+        # A sorted key costs 64 bits: past space/64 keys the bitmap is smaller.
         if (
-            isinstance(impl, HashKeySet)
+            isinstance(impl, SortedKeySet)
             and self.space is not None
             and self.space <= DENSE_MAX
-            and impl.count * 256 > self.space
+            and impl.count * 64 > self.space
         ):
             dense = DenseKeySet(self.space)
             dense.add_new(impl.keys())

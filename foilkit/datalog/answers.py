@@ -28,7 +28,7 @@ from typing import BinaryIO
 
 import numpy as np
 
-from ..facts.factbase import SymbolTable, Value
+from ..facts.factbase import SymbolTable, Value, unique_values
 from ..language.terms import Const, quote_atom
 
 FORMATS = ("prolog", "tsv", "csv")
@@ -100,7 +100,7 @@ class _Texts:
 
     def add(self, ids: np.ndarray) -> None:
         """Render the constants of `ids` that have no text yet."""
-        fresh = np.unique(ids[self.start[ids] < 0])
+        fresh = unique_values(ids[self.start[ids] < 0])
         if not len(fresh):
             return
         values = self.symbols.values(fresh.tolist())

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .factbase import unique_values
 from .keysets import RowCodec
 
 _EMPTY = np.empty(0, dtype=np.int64)
@@ -312,7 +313,7 @@ def pieces(table: Table, index: KeyedIndex, key_slots: Sequence[int], limit: int
     if not len(ends) or ends[-1] <= limit // 2:
         return None
     cuts = np.searchsorted(ends, np.arange(limit, int(ends[-1]), limit), side="right") * step
-    bounds = np.unique(np.concatenate(([0], np.minimum(cuts, table.n), [table.n])))
+    bounds = unique_values(np.concatenate(([0], np.minimum(cuts, table.n), [table.n])))
     return (table.slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True))
 
 

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from foilkit import read_facts
-from foilkit.language.fastfacts import tight_integers
+from foilkit.language.fastfacts import tight_integers, tight_runs
 from foilkit.language.parser import parse_program
 
 
@@ -84,3 +84,32 @@ def test_mixed_symbol_tables_keep_one_id_per_constant():
         (7, 5),
     }
     assert np.unique(rows, axis=0).shape[0] == 5
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.sampled_from(["node", "edge", "e", "ee"]),
+            st.lists(st.integers(0, 10**6), min_size=1, max_size=3),
+        ),
+        min_size=1,
+        max_size=30,
+    )
+)
+def test_runs_of_several_predicates_agree_with_the_grammar(lines):
+    text = "".join(f"{name}({','.join(map(str, args))}).\n" for name, args in lines)
+    runs = tight_runs(text)
+    if runs is not None:
+        assert sum(len(rows) for _, rows in runs) == len(lines)
+    assert loaded(text) == general(text)
+
+
+def test_a_file_of_several_relations_is_read_in_runs():
+    runs = tight_runs("node(0).\nnode(1).\nroot(0).\nedge(0,1).\nedge(1,0).\n")
+    assert [(name, rows.shape) for name, rows in runs] == [
+        ("node", (2, 1)),
+        ("root", (1, 1)),
+        ("edge", (2, 2)),
+    ]
+    assert tight_runs("node(0).\nedge(0, 1).\n") is None

@@ -360,18 +360,45 @@ def tight_integers(block: str) -> tuple[str, np.ndarray] | None:
     return prefix[:-1], numbers.reshape(lines, arity)
 
 
+def tight_runs(block: str) -> list[tuple[str, np.ndarray]] | None:
+    """`tight_integers` for a block whose lines run through several predicates
+    (or arities) one after the other, as a generated file's do where one
+    relation ends and the next starts: (predicate, rows) per run, or None if
+    any run is not tight.
+
+        >>> [(name, rows.tolist()) for name, rows in tight_runs("n(0).\nn(1).\ne(0,1).\n")]
+        [('n', [[0], [1]]), ('e', [[0, 1]])]
+    """
+    runs = []
+    while block:
+        head = _TIGHT_HEAD.match(block)
+        if head is None:
+            return None
+        # The first line that does not start with this head ends the run (a C-level
+        # scan: no Python code per line).
+        other = re.search(r"\n(?!" + re.escape(head.group()) + ")", block)
+        cut = len(block) if other is None else other.end()
+        run = tight_integers(block[:cut])
+        if run is None:
+            return None
+        runs.append(run)
+        block = block[cut:]
+    return runs
+
+
 def load_block(block: str, dialect: Dialect, facts: FactBase, *, uniform: bool) -> bool:
     """Add the facts of a block of clean lines to `facts`.
 
     With `uniform`, only a block of plain facts of one arity is taken (False
     is returned for any other block); without, any clean lines are.
     """
-    if uniform:
-        tight = tight_integers(block) if dialect.name == "prolog" else None
-        if tight is not None:
-            name, numbers = tight
+    # Tight integer lines (any run of them, also the clean lines before a block's rules).
+    tight = tight_runs(block) if dialect.name == "prolog" else None
+    if tight is not None:
+        for name, numbers in tight:
             facts.add_rows((name, numbers.shape[1]), facts.symbols.intern_array(numbers))
-            return True
+        return True
+    if uniform:
         shape = uniform_columns(block, dialect)
         if shape is None:
             return False

@@ -112,8 +112,10 @@ class _Run:
 
     __slots__ = ("keys", "size", "cols", "offsets", "distinct", "most", "where", "_lo", "_hi")
 
-    def __init__(self, keys: np.ndarray, cols: Sequence[np.ndarray]) -> None:
-        order = np.argsort(keys, kind="stable")
+    def __init__(self, keys: np.ndarray, cols: Sequence[np.ndarray], merge: bool = False) -> None:
+        # Two sorted runs (`merge`) are merged by the stable sort in one pass; other
+        # keys sort fastest unstably (the order among equal keys means nothing here).
+        order = np.argsort(keys, kind="stable" if merge else None)
         keys = keys[order]
         self.size = len(keys)
         self.cols = [c[order] for c in cols]
@@ -220,6 +222,7 @@ class KeyedIndex:
                 _Run(
                     np.concatenate([older.sorted_keys(), newer.sorted_keys()]),
                     [np.concatenate(pair) for pair in zip(older.cols, newer.cols, strict=True)],
+                    merge=True,
                 )
             )
 

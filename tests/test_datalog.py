@@ -323,6 +323,23 @@ def test_a_join_with_a_huge_fan_out_is_cut_and_still_complete(monkeypatch):
     assert star.count("p", 3) == 12**3
 
 
+@pytest.mark.parametrize("limit", [1 << 19, 3])
+def test_a_few_bindings_join_a_large_relation_by_a_scan(monkeypatch, limit):
+    """A one-off join of few bindings reads the relation instead of indexing it
+    (plans.Join.scan); past the row limit it falls back to the index and its pieces."""
+    import foilkit.datalog.plans
+
+    monkeypatch.setattr(foilkit.datalog.plans, "MAX_ROWS", limit)
+    rng = random.Random(11)
+    r = {(rng.randrange(300), rng.randrange(300)) for _ in range(2_000)}
+    t = {(z, rng.randrange(5)) for z in range(300)}
+    fb = _fb({"r": sorted(r), "t": sorted(t)})
+    got = evaluate("q(X,Y,W) :- t(Y,3), r(X,Y), r(Y,W), X \\= W.", fb)
+    keep = {y for y, c in t if c == 3}
+    want = {(x, y, w) for x, y in r if y in keep for y2, w in r if y2 == y and x != w}
+    assert rows_of(got, "q", 3) == want
+
+
 # --- semantics -------------------------------------------------------------------------
 
 

@@ -218,6 +218,15 @@ class Relation:
             index.consumed += 1
         return index
 
+    def has_index(self, pattern: Pattern) -> bool:
+        """Whether an index for `pattern` exists and holds every chunk."""
+        index = self._indexes.get(pattern)
+        return index is not None and index.consumed == len(self.chunks)
+
+    def key_codec(self, pattern: Pattern) -> KeyedIndex:
+        """An empty index for `pattern`: the key codec of a join that scans the rows."""
+        return KeyedIndex(pattern, len(self.symbols) + _SLACK)
+
     def delta_index(self, pattern: Pattern) -> KeyedIndex:
         """An index of the last delta for `pattern` (kept until the next commit)."""
         index = self._delta_indexes.get(pattern)

@@ -21,7 +21,7 @@ from collections.abc import Iterator, Mapping, Sequence
 import numpy as np
 
 from ..facts.factbase import SymbolTable
-from ..facts.joins import KeyedIndex, Pattern, Table, antijoin, join, pieces
+from ..facts.joins import KeyedIndex, Pattern, Table, antijoin, join, pieces, scan_join
 from ..language.terms import Compound, Const, Term, Var, term_vars
 from . import arith
 from .safety import FlatAtom, FlatRule, Test
@@ -94,7 +94,7 @@ class Scan(Step):
 class Join(Step):
     """Extend the table by the rows of an atom that match its bound arguments."""
 
-    __slots__ = ("key", "delta", "pattern", "key_slots", "live")
+    __slots__ = ("key", "delta", "pattern", "key_slots", "live", "once")
 
     def __init__(self, key: Key, delta: bool, pattern: Pattern, key_slots: tuple[int, ...]) -> None:
         self.key = key
@@ -103,6 +103,8 @@ class Join(Step):
         self.key_slots = key_slots
         #: Per slot after this step: does a later step (or the head) read it?
         self.live: tuple[bool, ...] | None = None
+        #: Whether the plan runs once (not round after round), see `scan`.
+        self.once = False
 
     def index(self, db: Database) -> KeyedIndex:
         rel = db.relation(self.key)
@@ -110,6 +112,19 @@ class Join(Step):
 
     def run(self, table: Table, db: Database) -> Table:
         return join(table, self.index(db), self.key_slots, self.live)
+
+    def scan(self, table: Table, db: Database, limit: int) -> Table | None:
+        """The join by a scan of the relation (`joins.scan_join`), or None where an
+        index pays: a plan that runs round after round reuses it, a relation
+        already indexed for this pattern has it, and a table of more than 1/8 of
+        the relation's rows sorts as much as the index would."""
+        if not self.once or self.delta:
+            return None
+        rel = db.relation(self.key)
+        if 8 * table.n > len(rel) or rel.has_index(self.pattern):
+            return None
+        codec = rel.key_codec(self.pattern)
+        return scan_join(table, rel.rows(), codec, self.key_slots, self.live, limit)
 
     def pieces(self, table: Table, db: Database, limit: int):
         """`table` cut so that each piece joins to at most about `limit` rows, or None."""
@@ -182,13 +197,15 @@ class Plan:
         """Run the steps from `start` on `table` (`cut`: already cut for that step)."""
         for i in range(start, len(self.steps)):
             step = self.steps[i]
+            joined = None
             if isinstance(step, Join) and not (cut and i == start):
-                parts = step.pieces(table, db, MAX_ROWS)
+                joined = step.scan(table, db, MAX_ROWS)
+                parts = step.pieces(table, db, MAX_ROWS) if joined is None else None
                 if parts is not None:
                     for part in parts:
                         yield from self._from(i, part, db, True)
                     return
-            table = step.run(table, db)
+            table = joined if joined is not None else step.run(table, db)
             if not table.n:
                 return
         yield [_eval(code, table, db.symbols) for code in self.head], table.n
@@ -287,6 +304,9 @@ def plan(
     assert not tests and not negations, f"unplaced literals in {rule.clause}"
     head = tuple(_compile_term(a, slots, symbols) for a in rule.head.args)
     _mark_live(steps, head, len(slots))
+    for step in steps:
+        if isinstance(step, Join):
+            step.once = delta is None
     return Plan(rule, steps, head, delta)
 
 

@@ -82,8 +82,21 @@ class SymbolTable:
             return float(value)
         return str(value)
 
+    def _int_id(self, value: int) -> int:
+        """The id of a non-negative int by the table `intern_array` keeps, when that
+        table is current and covers it (-1 otherwise): no dict of every value is
+        built for one constant of a rule."""
+        table = self._int_ids_table
+        if self._int_mapped == len(self._values) and 0 <= value < len(table):
+            return int(table[value])
+        return -1
+
     def intern(self, value: Value) -> int:
         cls = value.__class__
+        if cls is int:
+            ident = self._int_id(value)
+            if ident >= 0:
+                return ident
         if cls is not str and cls is not int and cls is not float:
             value = self._normalise(value)
             cls = value.__class__
@@ -178,6 +191,10 @@ class SymbolTable:
         """The id of `value`, or None when it was never interned."""
         if isinstance(value, bool):
             return None
+        if value.__class__ is int:
+            ident = self._int_id(value)
+            if ident >= 0:
+                return ident
         return self._ids.get((float, value) if isinstance(value, float) else value)
 
     def value(self, ident: int) -> Value:

@@ -112,7 +112,9 @@ class _Run:
 
     __slots__ = ("keys", "size", "cols", "offsets", "distinct", "most", "where", "_lo", "_hi")
 
-    def __init__(self, keys: np.ndarray, cols: Sequence[np.ndarray], merge: bool = False) -> None:
+    def __init__(
+        self, keys: np.ndarray, cols: Sequence[np.ndarray], merge: bool = False, span: int = 0
+    ) -> None:
         # Two sorted runs (`merge`) are merged by the stable sort in one pass; other
         # keys sort fastest unstably (the order among equal keys means nothing here).
         order = np.argsort(keys, kind="stable" if merge else None)
@@ -133,8 +135,9 @@ class _Run:
         #: The sorted keys, None when the offsets stand for them.
         self.keys = keys
         # Offsets cost 8 bytes per possible key: worth it when the range is small
-        # (one-column keys are constant ids, so usually it is).
-        if len(keys) and 0 <= keys[0] and keys[-1] <= max(4 * len(keys), _CSR_MIN):
+        # (one-column keys are constant ids, so usually it is), or not above the
+        # `span` of a caller that probes as many keys.
+        if len(keys) and 0 <= keys[0] and keys[-1] <= max(4 * len(keys), _CSR_MIN, span):
             top = int(keys[-1]) + 1
             offsets = np.empty(top + 2, dtype=np.int64)
             offsets[: top + 1] = np.searchsorted(keys, np.arange(top + 1))
@@ -341,6 +344,43 @@ def join(
         cols = [c[rep] if w and c is not None else None for c, w in old]
     cols.extend(out)
     return Table(cols, len(rep))
+
+
+def scan_join(
+    table: Table,
+    rows: np.ndarray,
+    index: KeyedIndex,
+    key_slots: Sequence[int],
+    live: Sequence[bool] | None,
+    limit: int,
+) -> Table | None:
+    """`join` for a few bindings and a large relation seen once: the bindings' keys
+    are sorted and every row of the relation looks its key up among them, so the
+    relation is read once and never sorted. `index` (empty) only lends its codec.
+    None when the result would pass `limit` rows (then the caller indexes and cuts).
+    """
+    rows = index.pattern.select(rows)
+    # The bindings, sorted by key (with direct offsets when their keys are ids).
+    probe = index.probe_keys([table.cols[s] for s in key_slots], table.n)
+    run = _Run(probe, [np.arange(table.n)], span=len(rows))
+    order = run.cols[0]
+    lo, hi = run.bounds(index._row_keys(rows))
+    counts = hi - lo
+    hits = counts.nonzero()[0]
+    counts = counts[hits]
+    total = int(counts.sum())
+    if total > limit:
+        return None
+    matched = np.repeat(hits, counts)
+    starts = np.cumsum(counts) - counts
+    bindings = order[np.arange(total) + np.repeat(lo[hits] - starts, counts)]
+    width, out = len(table.cols), index.pattern.out
+    wanted = [True] * (width + len(out)) if live is None else live
+    cols = [
+        c[bindings] if c is not None and wanted[s] else None for s, c in enumerate(table.cols)
+    ]
+    cols.extend(rows[matched, p] if wanted[width + j] else None for j, p in enumerate(out))
+    return Table(cols, total)
 
 
 def antijoin(table: Table, index: KeyedIndex, key_slots: Sequence[int]) -> Table:

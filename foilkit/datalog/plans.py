@@ -32,7 +32,7 @@ Key = tuple[str, int]
 #: into pieces that run through the rest of the plan one by one, so the memory of
 #: intermediate results is bounded whatever a rule's fan-out (the derivations of
 #: each piece are deduplicated into the head relation before the next is made).
-MAX_ROWS = 1 << 19
+MAX_ROWS = 1 << 18
 
 
 # A Database is anything with `.symbols` (a SymbolTable) and `.relation(key) -> Relation`

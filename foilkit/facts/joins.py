@@ -113,14 +113,17 @@ class _Run:
     __slots__ = ("keys", "size", "cols", "offsets", "distinct", "most", "where", "_lo", "_hi")
 
     def __init__(
-        self, keys: np.ndarray, cols: Sequence[np.ndarray], merge: bool = False, span: int = 0
+        self, keys: np.ndarray, cols: Sequence[np.ndarray], presorted: bool = False, span: int = 0
     ) -> None:
-        # Two sorted runs (`merge`) are merged by the stable sort in one pass; other
-        # keys sort fastest unstably (the order among equal keys means nothing here).
-        order = np.argsort(keys, kind="stable" if merge else None)
-        keys = keys[order]
+        if presorted:
+            self.cols = list(cols)
+        else:
+            # The unstable (SIMD) sort is the fastest: the order among equal keys means
+            # nothing here.
+            order = np.argsort(keys)
+            keys = keys[order]
+            self.cols = [c[order] for c in cols]
         self.size = len(keys)
-        self.cols = [c[order] for c in cols]
         change = keys[1:] != keys[:-1]
         #: Every key at most once (a functional lookup): matches need no expansion.
         self.distinct = len(keys) < 2 or bool(change.all())
@@ -163,6 +166,28 @@ class _Run:
             )
         # Keys past the end clip to the last offsets, the empty slice at the top.
         return self._lo.take(probe, mode="clip"), self._hi.take(probe, mode="clip")
+
+
+def _merge(older: _Run, newer: _Run) -> _Run:
+    """One run of the rows of two: each newer row is placed after the older rows of
+    its key (a binary search of sorted keys), so nothing is sorted again and the
+    merged columns are written once, in place."""
+    old_keys, new_keys = older.sorted_keys(), newer.sorted_keys()
+    at = np.searchsorted(old_keys, new_keys, side="right")
+    at += np.arange(len(new_keys))
+    rest = np.ones(len(old_keys) + len(new_keys), dtype=bool)
+    rest[at] = False
+
+    def woven(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        out = np.empty(len(rest), dtype=a.dtype)
+        out[at] = b
+        out[rest] = a
+        return out
+
+    keys = woven(old_keys, new_keys)
+    del old_keys, new_keys
+    cols = [woven(a, b) for a, b in zip(older.cols, newer.cols, strict=True)]
+    return _Run(keys, cols, presorted=True)
 
 
 class KeyedIndex:
@@ -217,17 +242,10 @@ class KeyedIndex:
         self.runs.append(_Run(self._row_keys(rows), [rows[:, p] for p in self.pattern.out]))
         self.size += len(rows)
         # Merge while the newer run is at least half the older: O(log n) runs, each
-        # row merged O(log n) times; the stable sort finds the two sorted runs.
+        # row merged O(log n) times.
         while len(self.runs) > 1 and 2 * self.runs[-1].size >= self.runs[-2].size:
             newer = self.runs.pop()
-            older = self.runs.pop()
-            self.runs.append(
-                _Run(
-                    np.concatenate([older.sorted_keys(), newer.sorted_keys()]),
-                    [np.concatenate(pair) for pair in zip(older.cols, newer.cols, strict=True)],
-                    merge=True,
-                )
-            )
+            self.runs.append(_merge(self.runs.pop(), newer))
 
     def lookup(
         self, keys: np.ndarray, wanted: Sequence[bool] | None = None

@@ -366,7 +366,7 @@ def tight_runs(block: str) -> list[tuple[str, np.ndarray]] | None:
     relation ends and the next starts: (predicate, rows) per run, or None if
     any run is not tight.
 
-        >>> [(name, rows.tolist()) for name, rows in tight_runs("n(0).\nn(1).\ne(0,1).\n")]
+        >>> [(name, rows.tolist()) for name, rows in tight_runs("n(0).\\nn(1).\\ne(0,1).\\n")]
         [('n', [[0], [1]]), ('e', [[0, 1]])]
     """
     runs = []

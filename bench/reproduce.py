@@ -50,10 +50,16 @@ def machine(load_start: tuple[float, ...]) -> str:
     )
 
 
-def commit() -> str:
+def commit(outputs: tuple[Path, ...] = ()) -> str:
+    """HEAD, and whether the tracked files differ from it, the run's own outputs aside.
+
+    After the first set the report and figures this script writes are changed files, which
+    says nothing about the code that measured.
+    """
     out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                           capture_output=True, text=True).stdout.strip()
+    ignore = [f":(exclude){p}" for p in outputs]
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                            *ignore], capture_output=True, text=True).stdout.strip()
     return (out.stdout.strip() or "unknown") + (" with uncommitted changes" if dirty else "")
 
 
@@ -201,14 +207,14 @@ def table1(name: str, data: dict) -> list[str]:
 
 
 def report(command: str, runs: dict[str, dict], load_start, pending: list[str],
-           kind: str) -> str:
+           kind: str, outputs: tuple[Path, ...] = ()) -> str:
     first = next(iter(runs.values()))
     seeds = first["seeds"]
     rows = [set_row(n, d) for n, d in runs.items()]
     lines = [
         f"# bench.reproduce — the paper's claims on {kind} seeds",
         "",
-        f"Written by `{command}` on commit {commit()}.",
+        f"Written by `{command}` on commit {commit(outputs)}.",
         "",
         machine(load_start),
         "",
@@ -287,6 +293,7 @@ def main(argv: list[str] | None = None) -> int:
         make = {n: experiment.Settings.heldout(n) for n in names}
     load_start = os.getloadavg()
     reading = keep_reading(args.results)
+    outputs = (args.results, *(args.figures / f for f in ("fig5.png", "fig6.png")))
     runs: dict[str, dict] = {}
     if args.source is not None:
         for name in names:
@@ -302,7 +309,7 @@ def main(argv: list[str] | None = None) -> int:
             for fig in ("fig5.png", "fig6.png"):
                 shutil.copyfile(first / fig, args.figures / fig)
         text = report(command, runs, load_start, [n for n in names if n not in runs],
-                      "development" if args.development else "held-out")
+                      "development" if args.development else "held-out", outputs)
         atomic_write(args.results, text + ("\n" + reading if reading else ""))
         print(text)
         return 0
@@ -319,7 +326,7 @@ def main(argv: list[str] | None = None) -> int:
             for fig in ("fig5.png", "fig6.png"):
                 shutil.copyfile(out / fig, args.figures / fig)
         text = report(command, runs, load_start, names[i + 1:],
-                      "development" if args.development else "held-out")
+                      "development" if args.development else "held-out", outputs)
         args.results.parent.mkdir(parents=True, exist_ok=True)
         atomic_write(args.results, text + ("\n" + reading if reading else ""))
         print(f"set {name}: {time.perf_counter() - started:.0f} s; wrote {args.results}",

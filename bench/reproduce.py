@@ -69,10 +69,16 @@ def _n(value: float | None) -> str:
     return f"{value:.3g}" if value == 0 or abs(value) >= 1e-3 else f"{value:.2e}"
 
 
+def _acc(value: float | None) -> str:
+    """An accuracy to five decimals: three significant digits round 0.9996 up to 1."""
+    return "—" if value is None else f"{value:.5f}"
+
+
 def last(curve: dict | None) -> str:
     if curve is None:
         return "not run"
-    return f"{_n(curve['median'][-1])} ({_n(curve['p5'][-1])}–{_n(curve['p95'][-1])})"
+    return (f"{_acc(curve['median'][-1])} ({_acc(curve['p5'][-1])}–"
+            f"{_acc(curve['p95'][-1])})")
 
 
 def worst_order(curve: dict | None, high: bool = True) -> float | None:
@@ -124,7 +130,7 @@ def headline(rows: list[dict]) -> list[str]:
             f"| {r['set']} | {_n(r['vx'])} | {_n(r['vy'])} | {_n(r['best vx'])} / "
             f"{_n(r['best vy'])} ({r['best names'][0]} / {r['best names'][1]}) | "
             f"{_n(fx)} / {_n(fy)} | {_n(r['lwr vx'])} / {_n(r['lwr vy'])} | "
-            f"{_n(r['foil hard'])} | {r['table1']}/{r['orders']} | {r['irregular']} | "
+            f"{_acc(r['foil hard'])} | {r['table1']}/{r['orders']} | {r['irregular']} | "
             f"{r['seconds']:.0f} | {_n(r['cpu'])} |"
         )
     return lines
@@ -156,7 +162,8 @@ def targets(rows: list[dict], pending: list[str]) -> list[str]:
     ]
     lines = ["| target | worst over the sets | met |", "|---|---|---|"]
     for name, value, ok in checks:
-        lines.append(f"| {name} | {_n(value)} | {'yes' if ok else '**NO**'} |")
+        shown = _acc(value) if name.startswith("FOIL") else _n(value)
+        lines.append(f"| {name} | {shown} | {'yes' if ok else '**NO**'} |")
     if pending:
         lines += ["", f"Sets {', '.join(pending)} are missing, so no target is met for the "
                   "protocol as a whole; the values are those of the finished sets."]
@@ -175,8 +182,8 @@ def baselines(name: str, data: dict) -> list[str]:
               f"| FOIL (the modal model, median over orders) | {last(fig6['vx_all']['foil'])} | "
               f"{last(fig6['vx_hard']['foil'])} | {last(fig6['vy_all']['foil'])} |"]
     for clf, r in point["classifiers"].items():
-        lines.append(f"| {clf} | {_n(r['vx']['all'])} | {_n(r['vx']['hard'])} | "
-                     f"{_n(r['vy']['all'])} |")
+        lines.append(f"| {clf} | {_acc(r['vx']['all'])} | {_acc(r['vx']['hard'])} | "
+                     f"{_acc(r['vy']['all'])} |")
     budget = data["baselines"].get("svm_budget")
     if budget:
         from modal.report import svm_budget_sentence

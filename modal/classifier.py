@@ -240,6 +240,7 @@ class ModeClassifier(Estimator):
         clauses = self._foil(patterns, rows, is_pos, positive, negative)
         rule = self._complete(positive, negative, clauses, X, patterns, rows, is_pos)
         rule.stats["fresh_bits"] = rule.stats["bits"] / max(len(rows), 1)
+        rule.stats["fresh_rows"] = len(rows)
         return rule
 
     def _foil(self, patterns: FactPatterns, rows: np.ndarray, is_pos: np.ndarray,
@@ -339,9 +340,11 @@ class ModeClassifier(Estimator):
         that covers no positive any more is dropped; when
         the clauses leave more positives uncovered than before, FOIL adds
         clauses for the uncovered ones (against all negatives); the LDAs are
-        refitted. The pair is learned afresh only when the revision's encoding
+        refitted. The pair is learned afresh when the revision's encoding
         length per example exceeds that of the rule's last fresh theory by
-        more than `modal.revision.REVISE_SLACK`. Pairs not in `kept` are learned afresh.
+        more than `modal.revision.REVISE_SLACK`, and once its rows have doubled
+        since that theory, when a fresh one is no longer than the revision.
+        Pairs not in `kept` are learned afresh.
         Sets `revised_` to what happened to each pair.
         """
         X, patterns, modes, classes = self._prepare(X, facts, modes, self.focus_,

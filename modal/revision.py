@@ -5,7 +5,14 @@ row: a clause that now lets through negatives is specialised (FOIL on the
 rows it covers, its body kept in front, `conjoin`), one that covers no
 positive any more (the segmenter relabelled them) is dropped, positives no
 clause covers get clauses of their own, and the rule is judged by its two-part
-encoding length (`rule_bits`) against the pair's last fresh theory.
+encoding length (`rule_bits`) against the pair's last fresh theory. Each time
+the pair's rows have doubled since that theory a fresh one is learned and
+kept when it is no longer: a consistent rule's bits per example only fall as
+examples come, so against the stale figure alone a clause learned on the
+first few examples, never contradicted since but broader than what all of
+them support, would stay for good (development seeds 101-103, order 1: 45
+test steps apart from the batch fit, 4 with the check). The fresh fits cost
+at most about twice one fit of the pair on all its rows.
 """
 
 from __future__ import annotations
@@ -80,6 +87,17 @@ def revise_pair(clf: ModeClassifier, X: np.ndarray, patterns: FactPatterns, mode
         a, b = sorted((positive, negative))
         return clf._fit_pair(X, patterns, modes, a, b), "relearned"
     rule.stats["fresh_bits"] = fresh
+    # A rule saved before "fresh_rows" was kept starts counting now.
+    seen = old.stats.get("fresh_rows", len(rows))
+    rule.stats["fresh_rows"] = seen
+    if len(rows) >= 2 * seen:
+        a, b = sorted((positive, negative))
+        again = clf._fit_pair(X, patterns, modes, a, b)
+        again.stats["fresh_rows"] = len(rows)
+        if again.stats["bits"] <= rule.stats["bits"]:
+            return again, "relearned"
+        rule.stats["fresh_bits"] = again.stats["fresh_bits"]
+        rule.stats["fresh_rows"] = len(rows)
     return rule, "+".join(how) or "kept"
 
 

@@ -206,13 +206,14 @@ def test_partial_fit_specialises_a_clause_that_now_covers_negatives():
     model = ModalModel("ball.v").partial_fit(X, y, facts=facts, feature_names=NAMES)
     clf = model.classifier_
     assert [str(c) for c in clf.pairs_[0].clauses] == ["mode(A) :- intersect(A,B)."]
-    X2, y2, f2 = revisable(600, 1, separating=True)
+    # Fewer new rows than the pair had when it was learned: no fresh theory is tried yet.
+    X2, y2, f2 = revisable(400, 1, separating=True)
     model.partial_fit(X2, y2, facts=f2)
     assert model.classifier_ is clf and clf.revised_ == ["specialised"]
     # FOIL puts a type literal first for a head variable only the negation names
     # (ball(A)); after intersect(A,B), which binds A, it is left out.
     assert [str(c) for c in clf.pairs_[0].clauses] == ["mode(A) :- intersect(A,B), \\+ rising(A)."]
-    X3, y3, f3 = revisable(300, 2, separating=True)
+    X3, y3, f3 = revisable(150, 2, separating=True)
     model.partial_fit(X3, y3, facts=f3)
     assert clf.revised_ == ["kept"]
     Xt, yt, ft = revisable(300, 3, separating=True)
@@ -222,7 +223,7 @@ def test_partial_fit_specialises_a_clause_that_now_covers_negatives():
 def test_partial_fit_adds_a_clause_for_positives_no_clause_covers():
     X, y, facts = revisable(600, 0)
     model = ModalModel("ball.v").partial_fit(X, y, facts=facts, feature_names=NAMES)
-    X2, y2, f2 = revisable(900, 1, box=True)
+    X2, y2, f2 = revisable(500, 1, box=True)
     model.partial_fit(X2, y2, facts=f2)
     rule = model.classifier_.pairs_[0]
     assert model.classifier_.revised_ == ["extended"]
@@ -230,6 +231,23 @@ def test_partial_fit_adds_a_clause_for_positives_no_clause_covers():
     assert len(rule.clauses) == 2
     Xt, yt, ft = revisable(300, 3, box=True)
     assert np.array_equal(model.predict_mode(Xt, facts=ft) == 1, np.abs(yt + 0.8 * Xt[:, 1]) < 1e-9)
+
+
+def test_a_pair_whose_rows_doubled_takes_a_fresh_theory_that_is_shorter():
+    # Specialised on the new rows, the rule is intersect(A,B), \+ rising(A); with twice
+    # the rows it was learned on, the pair is learned afresh too, and the fresh theory,
+    # no longer than the revision, replaces it.
+    X, y, facts = revisable(600, 0)
+    model = ModalModel("ball.v").partial_fit(X, y, facts=facts, feature_names=NAMES)
+    X2, y2, f2 = revisable(600, 1, separating=True)
+    model.partial_fit(X2, y2, facts=f2)
+    rule = model.classifier_.pairs_[0]
+    assert model.classifier_.revised_ == ["relearned"]
+    assert rule.stats["fresh_rows"] == 1200
+    X3, y3, f3 = revisable(300, 2, separating=True)
+    model.partial_fit(X3, y3, facts=f3)
+    assert model.classifier_.revised_ == ["kept"]
+    assert model.classifier_.pairs_[0].stats["fresh_rows"] == 1200
 
 
 def test_revising_ends_near_a_batch_fit():

@@ -425,11 +425,12 @@ def _verdicts(name: str, runs: dict[str, dict]) -> list[str]:
     if fk is None:
         return ["foilkit API did not finish"]
     out = []
-    best = [ok[e] for e in ("duckdb", "souffle") if e in ok]
+    # Only the peers this run measured are named: a verdict never covers one that did not run.
+    best = [e for e in ("duckdb", "souffle") if e in ok]
     if best:
-        top = min(r["cpu"] for r in best)
+        top = min(ok[e]["cpu"] for e in best)
         out.append(
-            f"API ≤ best of DuckDB/Soufflé interp. ({top:.2f}): "
+            f"API ≤ best of {'/'.join(TITLES[e] for e in best)} ({top:.2f}): "
             f"{'yes' if fk['cpu'] <= top else 'no'}"
         )
     if "souffle-compiled" in ok:
@@ -437,11 +438,12 @@ def _verdicts(name: str, runs: dict[str, dict]) -> list[str]:
         if _workloads()[name].recursive:
             out.append(f"≤ compiled Soufflé ({c:.2f}): {'yes' if fk['cpu'] <= c else 'no'}")
         out.append(f"≤ 2× compiled Soufflé: {'yes' if fk['cpu'] <= 2 * c else 'no'}")
-    peers = [ok[e]["mb"] for e in ("duckdb", "souffle", "souffle-compiled") if e in ok]
+    peers = [e for e in ("duckdb", "souffle", "souffle-compiled") if e in ok]
     if peers:
+        least = min(peers, key=lambda e: ok[e]["mb"])
         out.append(
-            f"memory ≤ 2× best peer ({min(peers):.0f} MB): "
-            f"{'yes' if fk['mb'] <= 2 * min(peers) else 'no'}"
+            f"memory ≤ 2× best peer ({TITLES[least]}, {ok[least]['mb']:.0f} MB): "
+            f"{'yes' if fk['mb'] <= 2 * ok[least]['mb'] else 'no'}"
         )
     if "cli" in ok:
         out.append(f"CLI ≤ 1.5× API: {'yes' if ok['cli']['cpu'] <= 1.5 * fk['cpu'] else 'no'}")

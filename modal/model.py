@@ -23,7 +23,7 @@ a state array `X` (rows in the order of `layout`) with `y` for fitting and
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -32,10 +32,18 @@ from modal.baselines import as_state_matrix
 from modal.classifier import FactPatterns, ModeClassifier, clause_body, clause_coverage, lda_test
 from modal.equations import format_equation, format_number, short_label
 from modal.errors import ModalError, NotFittedError
+from modal.model_input import (  # dataset_facts: imported from here by dynamics and bench
+    check_length,
+    columns,
+    dataset_facts,  # noqa: F401
+    few,
+    read_input,
+    split_target,
+    state_names,
+)
 from modal.modelfile import ModelFile
 from modal.segment import Segmenter
 
-FEATURES = ("properties", "state")
 UPDATES = ("revise", "retrain")
 
 _SEGMENTER = ("min_mode_size", "fit_threshold", "sigma2", "noise_probability", "search")
@@ -150,7 +158,7 @@ class ModalModel(ModelFile, Estimator):
 
     @property
     def focus(self) -> str:
-        return _split_target(self.target)[0]
+        return split_target(self.target)[0]
 
     # -- learning ------------------------------------------------------------------
 
@@ -172,7 +180,7 @@ class ModalModel(ModelFile, Estimator):
         if getattr(self, "_loaded", False):
             self._resume()
         X, target, row_facts, lay = self._read(data, y, facts, layout, fitting=True)
-        _check_length(row_facts, X)
+        check_length(row_facts, X)
         first = not hasattr(self, "_segmenter")
         if first:
             self._start(X.shape[1], lay, feature_names)
@@ -189,16 +197,16 @@ class ModalModel(ModelFile, Estimator):
     def _start(self, d: int, layout: object, feature_names: Sequence[str] | None) -> None:
         self._check_params()
         self.layout_ = layout
-        names = _state_names(layout, d, feature_names)
+        names = state_names(layout, d, feature_names)
         self.feature_names_ = names
         self.n_features_in_ = d
-        obj, prop = _split_target(self.target)
+        obj, prop = split_target(self.target)
         label = f"{obj}.{prop}"
         if label not in names:
-            raise ModalError(f"target {self.target!r} is not a column of the state ({_few(names)})")
+            raise ModalError(f"target {self.target!r} is not a column of the state ({few(names)})")
         self.target_column_ = names.index(label)
-        self.feature_columns_ = _columns(self.features, layout, names, "features")
-        self.lda_columns_ = _columns(self.lda_features, layout, names, "lda_features")
+        self.feature_columns_ = columns(self.features, layout, names, "features")
+        self.lda_columns_ = columns(self.lda_features, layout, names, "lda_features")
         self._segmenter = self._new_segmenter()
         self._X, self._y, self._facts = [], [], []
         self._trained = None
@@ -332,7 +340,7 @@ class ModalModel(ModelFile, Estimator):
     def _decide(self, data: object, facts, layout) -> tuple[np.ndarray, np.ndarray, list, dict]:
         self._check_fitted()
         X, _, row_facts, _ = self._read(data, None, facts, layout, fitting=False)
-        _check_length(row_facts, X)
+        check_length(row_facts, X)
         X = as_state_matrix(X, "X", self.n_features_in_)
         patterns = FactPatterns(row_facts)
         self._check_facts(patterns)
@@ -473,7 +481,7 @@ class ModalModel(ModelFile, Estimator):
     # -- input ---------------------------------------------------------------------
 
     def _check_params(self) -> None:
-        _split_target(self.target)
+        split_target(self.target)
         if isinstance(self.k, bool) or not isinstance(self.k, int) or self.k < 0:
             raise ModalError(f"k must be an int >= 0, got {self.k!r}")
         if self.update not in UPDATES:
@@ -500,177 +508,8 @@ class ModalModel(ModelFile, Estimator):
                 )
 
     def _read(self, data, y, facts, layout, *, fitting: bool):
-        """(X, target or None, facts per row, layout) from any of the accepted inputs."""
-        from spatial import Layout, Scene, block_facts
-        from spatial import facts as scene_facts
-        from spatial.physics import Dataset
-
-        obj, prop = _split_target(self.target)
-        known = getattr(self, "layout_", None)
-        if isinstance(data, str | bytes | os.PathLike):
-            raise ModalError(
-                f"data must be a Dataset, scenes or a state array X, not the file name "
-                f"{os.fsdecode(data)!r}: read the file first (spatial.physics.Dataset.load)"
-            )
-        if isinstance(data, Dataset):
-            if y is not None or layout is not None:
-                raise ModalError("a Dataset carries its targets and layout: pass neither y nor "
-                                 "layout")
-            lay = data.layout
-            _same_layout(known, lay)
-            if facts is None:
-                facts = dataset_facts(data, obj, self.k)
-            target = data.next_states[:, _target_index(lay, obj, prop)] if fitting else None
-            return np.asarray(data.states), target, list(facts), lay
-        if isinstance(data, Scene):
-            data = [data]
-        if not isinstance(data, np.ndarray) and isinstance(data, Iterable):
-            items = data if isinstance(data, list | tuple) else list(data)
-            if len(items) and _is_scene_item(items[0]):
-                return self._read_scenes(items, y, facts, layout, fitting, scene_facts)
-            data = items
-        try:
-            X = np.asarray(data, dtype=np.float64)
-        except (TypeError, ValueError) as err:
-            raise ModalError(f"X must be a numeric state array: {err}") from None
-        if X.ndim == 1:
-            X = X.reshape(1, -1)
-        X = as_state_matrix(X, "X", getattr(self, "n_features_in_", None))
-        lay = layout if layout is not None else known
-        if lay is not None and not isinstance(lay, Layout):
-            raise ModalError(f"layout must be a spatial.Layout, not {type(lay).__name__}")
-        _same_layout(known, lay)
-        if lay is not None and X.shape[1] != lay.size:
-            raise ModalError(f"X has {X.shape[1]} columns but the layout has {lay.size}")
-        if facts is None:
-            if lay is None:
-                raise ModalError("give facts= (one fact set per row) or layout= to compute them")
-            facts = block_facts(X, lay, obj, self.k)
-        target = None
-        if fitting:
-            if y is None:
-                raise ModalError("fit(X, y): the target's next values y are missing")
-            target = np.asarray(y, dtype=np.float64).reshape(-1)
-            if target.shape != (X.shape[0],):
-                raise ModalError(f"y has {target.size} values but X has {X.shape[0]} rows")
-        return X, target, list(facts), lay
-
-    def _read_scenes(self, items, y, facts, layout, fitting, scene_facts):
-        obj, prop = _split_target(self.target)
-        if fitting:
-            if y is not None:
-                raise ModalError("fitting on scenes takes (scene, next value) pairs, not y")
-            try:
-                scenes, target = zip(*items, strict=True)
-            except (TypeError, ValueError):
-                raise ModalError("fitting on scenes takes (scene, next value) pairs") from None
-            target = np.asarray(target, dtype=np.float64)
-        else:
-            scenes = [s[0] if isinstance(s, tuple) else s for s in items]
-            target = None
-        lay = getattr(self, "layout_", None) or layout or scenes[0].layout
-        try:
-            X = np.vstack([s.to_state(lay) for s in scenes])
-        except Exception as err:
-            raise ModalError(f"a scene does not fit the model's layout: {err}") from None
-        if facts is None:
-            facts = [scene_facts(s, obj, self.k) for s in scenes]
-        return X, target, list(facts), lay
-
-
-def _check_length(row_facts: list, X: np.ndarray) -> None:
-    if len(row_facts) != len(X):
-        raise ModalError(
-            f"facts has {len(row_facts)} fact sets but there are {len(X)} rows; give one per row"
-        )
-
-
-def _is_scene_item(item: object) -> bool:
-    from spatial import Scene
-
-    return isinstance(item, Scene) or (
-        isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], Scene)
-    )
-
-
-def dataset_facts(data, focus: str, k: int = 1) -> list:
-    """The spatial facts of every row of a `spatial.physics.Dataset`, about `focus`.
-
-    Computed block by block, so static objects are placed once per block; pass
-    the result as `facts=` to fit and predict several models on the same rows.
-    """
-    from spatial import block_facts
-
-    out: list = [None] * len(data)
-    order = np.argsort(data.block, kind="stable")
-    blocks = data.block[order]
-    cuts = np.flatnonzero(np.diff(blocks)) + 1
-    for rows in np.split(order, cuts):
-        if len(rows):
-            for r, f in zip(rows.tolist(), block_facts(data.states[rows], data.layout, focus, k),
-                            strict=True):
-                out[r] = f
-    return out
-
-
-def _split_target(target: object) -> tuple[str, str]:
-    if not isinstance(target, str) or target.count(".") != 1 or "" in target.split("."):
-        raise ModalError(f"target must be 'object.property' such as 'ball.vx', not {target!r}")
-    obj, prop = target.split(".")
-    return obj, prop
-
-
-def _target_index(layout, obj: str, prop: str) -> int:
-    try:
-        return layout.index(obj, prop)
-    except Exception:
-        raise ModalError(f"target {obj}.{prop} is not in the layout ({_few(layout.labels)})"
-                         ) from None
-
-
-def _state_names(layout, d: int, names: Sequence[str] | None) -> list[str]:
-    if layout is not None:
-        if names is not None and list(names) != list(layout.labels):
-            raise ModalError("feature_names differ from the layout's column labels")
-        return list(layout.labels)
-    if names is None:
-        raise ModalError("plain arrays need their column labels: pass layout= or feature_names=")
-    names = [str(n) for n in names]
-    if len(names) != d:
-        raise ModalError(f"feature_names has {len(names)} labels but X has {d} columns")
-    if len(set(names)) != len(names):
-        raise ModalError("feature_names repeat a label")
-    return names
-
-
-def _same_layout(known, layout) -> None:
-    if known is not None and layout is not None and known != layout:
-        raise ModalError("the data's layout differs from the one the model was fitted on")
-
-
-def _columns(spec, layout, names: list[str], what: str) -> list[int]:
-    if isinstance(spec, str):
-        if spec == "state":
-            return list(range(len(names)))
-        if spec == "properties":
-            if layout is None:
-                return list(range(len(names)))
-            return [layout.index(o.name, p) for o in layout for p in o.props]
-        raise ModalError(f"{what} must be one of {FEATURES} or a list of column labels, "
-                         f"not {spec!r}")
-    cols = []
-    for label in spec:
-        if label not in names:
-            raise ModalError(f"{what}: {label!r} is not a state column ({_few(names)})")
-        cols.append(names.index(label))
-    if not cols:
-        raise ModalError(f"{what} names no columns")
-    return cols
-
-
-def _few(names: Sequence[str]) -> str:
-    shown = ", ".join(names[:8])
-    return shown + (f" and {len(names) - 8} more" if len(names) > 8 else "")
+        """(X, target or None, facts per row, layout): see `modal.model_input.read_input`."""
+        return read_input(self, data, y, facts, layout, fitting=fitting)
 
 
 def load_model(path: str | os.PathLike) -> ModalModel:

@@ -23,6 +23,7 @@ from .clauses import clause_from_lits
 # join may make while the fixpoint is evaluated top-down (past it, the theory is too costly).
 CALL_LIMIT = 5_000_000
 
+
 def derive(
     plans: Sequence[Sequence[Lit]],
     key: tuple[str, int],

@@ -70,9 +70,10 @@ _DECLARATION = re.compile(
     rf"(?:dynamic|discontiguous|multifile|table|public)\s+{_PI}(?:\s*,\s*{_PI})*\Z"
     r"|style_check\(\s*[-+]?[a-z]\w*\s*\)\Z"
 )
-# Such a declaration as a whole statement, read without the grammar: a file that only
-# adds one to plain facts is read without importing lark.
-_DIRECTIVE = re.compile(r":-\s*(?P<goal>[^\n]*?)\s*\.\Z")
+# Such a declaration as a whole statement is read without the grammar, which refuses
+# its prefix operators (and a file that only adds one to plain facts is then read
+# without importing lark).
+_DIRECTIVE = re.compile(r":-\s*(?P<goal>.*?)\s*\.\Z", re.S)
 
 
 # ----------------------------------------------------------------- errors ----
@@ -406,19 +407,7 @@ class _Reader:
             m = _DIRECTIVE.match(self.text, begin, end)
             if m is not None and _DECLARATION.match(m["goal"]):
                 return Directive((), text=m["goal"])
-        try:
-            return self.parse("item", begin, end)
-        except ParseError:
-            raw = self.text[begin:end].strip()
-            goal = raw[2:-1].strip()
-            if (
-                self.dialect.name == "prolog"
-                and raw.startswith(":-")
-                and raw.endswith(".")
-                and _DECLARATION.match(goal)
-            ):
-                return Directive((), text=goal)
-            raise
+        return self.parse("item", begin, end)
 
     def _line_items(self, pos: int) -> Iterator[tuple[int, object]]:
         """Items from `pos` to the first line end outside any clause; sets `self.stop`."""

@@ -117,20 +117,13 @@ class SymbolTable:
         # equal 1), so a list of them is looked up in one pass of C.
         if set(map(type, values)) <= _OWN_KEYS:
             out = list(map(ids.get, values))
-            if None in out:
-                for i, ident in enumerate(out):
-                    if ident is None:
-                        out[i] = self.intern(values[i])
-            return np.array(out, dtype=np.int64)
-        out = []
-        append = out.append
-        for value in values:
-            cls = value.__class__
-            ident = ids.get(value) if cls is str or cls is int else None
-            if ident is None:
-                ident = self.intern(value)
-            append(ident)
-        return np.asarray(out, dtype=np.int64)
+        else:
+            out = [ids.get(v) if v.__class__ in _OWN_KEYS else None for v in values]
+        if None in out:
+            for i, ident in enumerate(out):
+                if ident is None:
+                    out[i] = self.intern(values[i])
+        return np.array(out, dtype=np.int64)
 
     def intern_array(self, values: np.ndarray) -> np.ndarray:
         """Ids of a numpy array of numbers (or strings), same shape; each distinct value

@@ -157,11 +157,12 @@ def _read_examples(path: Path) -> _Examples:
         chunk = "\n".join(chunk_lines)
         facts = FactBase(symbols=symbols)
         left = parse_program(chunk, filename=str(path), facts=facts)
-        values = symbols.values_by_id
+        by_id = symbols.values_by_id
         for key in facts.predicates():
-            columns = [list(map(values.__getitem__, c)) for c in facts.relation(*key).T.tolist()]
-            examples.add_all(key, label == "pos", list(zip(*columns, strict=True)) if columns
-                             else [()] * len(facts.relation(*key)))
+            ids = facts.relation(*key)
+            columns = [list(map(by_id.__getitem__, c)) for c in ids.T.tolist()]
+            examples.add_all(key, label == "pos",
+                             list(zip(*columns, strict=True)) if columns else [()] * len(ids))
         for item in left.items:
             values = _ground_args(item)
             if values is not None:

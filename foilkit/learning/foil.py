@@ -506,19 +506,17 @@ class Covering:
             return measure_after(problem, [body], examples[active],
                                        self._measure) is not None
 
-        body, choices, free = list(clause.body), list(clause.choices), list(clause.free)
-        current = errors(body)
-        for i in reversed(range(len(body))):
-            trial = without_literal(body, i, len(problem.head_types))
+        current = errors(clause.body)
+        for i in reversed(range(len(clause.body))):
+            trial = without_literal(clause.body, i, len(problem.head_types))
             if not trial:
                 continue
             if self.out_of_time():
                 break
             score = errors(trial)
             if score <= current and terminates(trial):
-                body, current = trial, score
-                choices, free = choices[:i] + choices[i + 1 :], free[:i] + free[i + 1 :]
-        clause.body, clause.choices, clause.free = body, choices, free
+                clause.drop_literal(i, trial)
+                current = score
         return clause
 
     # -- helpers --------------------------------------------------------------

@@ -71,6 +71,12 @@ class Clause:
         return Clause(list(self.body), list(self.var_types), list(self.depths), self.table,
                       list(self.choices), self.measure.copy(), list(self.free))
 
+    def drop_literal(self, i: int, body: list[Lit]) -> None:
+        """Take `body`, this clause's body without its literal `i` (renumbered by
+        `candidates.without_literal`), with that literal's cost and flag gone too."""
+        self.body = body
+        del self.choices[i], self.free[i]
+
     def var_budget(self, head: int) -> _Budget:
         """What the clause's variables cost against `max_vars` (`_Budget`)."""
         starts, width = [], head

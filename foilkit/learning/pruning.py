@@ -124,8 +124,7 @@ def prune_theory(
                 trial_bodies = [*bodies[:k], trial, *bodies[k + 1 :]]
                 new = cost(trial_bodies, new_bits)
                 if new < current and terminates(trial, trial_bodies):
-                    clause.body, clause.choices = trial, choices
-                    clause.free = clause.free[:i] + clause.free[i + 1 :]
+                    clause.drop_literal(i, trial)
                     bodies[k], bits[:], current = trial, new_bits, new
 
     # Each literal trial evaluates the whole theory (to its fixpoint when it is

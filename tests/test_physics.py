@@ -384,7 +384,7 @@ def test_the_protocol_is_frozen():
 def test_heldout_sets_are_disjoint_and_unseen():
     from spatial import physics
     from spatial.physics import DEVELOPMENT_SEEDS, HELDOUT, seed_status
-    from spatial.physics.protocol import SEEN_BELOW
+    from spatial.physics.seeds import SEEN_BELOW
 
     assert callable(physics.protocol)  # not shadowed by the submodule of that name
 

@@ -25,16 +25,16 @@ _LAZY = {
     "generate": "simulate",
     "run_block": "simulate",
     "Block": "simulate",
-    "protocol": "protocol",
-    "Protocol": "protocol",
-    "TRAIN_SEEDS": "protocol",
-    "TEST_SEEDS": "protocol",
-    "PROTOCOL_VERSION": "protocol",
-    "DEVELOPMENT_SEEDS": "protocol",
-    "HELDOUT": "protocol",
-    "SeedSet": "protocol",
-    "fingerprint": "protocol",
-    "seed_status": "protocol",
+    "protocol": "seeds",
+    "Protocol": "seeds",
+    "TRAIN_SEEDS": "seeds",
+    "TEST_SEEDS": "seeds",
+    "PROTOCOL_VERSION": "seeds",
+    "DEVELOPMENT_SEEDS": "seeds",
+    "HELDOUT": "seeds",
+    "SeedSet": "seeds",
+    "fingerprint": "seeds",
+    "seed_status": "seeds",
 }
 
 __all__ = [
@@ -69,10 +69,6 @@ def __getattr__(name: str):
     loaded = importlib.import_module(f".{module}", __name__)
     value = getattr(loaded, name)
     globals()[name] = value
-    if module in _LAZY:
-        # Importing submodule `protocol` binds that name to the module; the
-        # package's `protocol` is the function.
-        globals()[module] = getattr(loaded, module)
     return value
 
 

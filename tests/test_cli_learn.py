@@ -90,14 +90,14 @@ def test_learn_json(capsys):
 
 def test_learn_search_option(capsys):
     # zendo2: the greedy clause search stops at 0.870; the default also searches a beam
-    # where the greedy clause still covers negatives.
+    # where the greedy clause still covers negatives, and fits every example.
     zendo2 = str(require(DATA / "popper" / "zendo2"))
     accuracy = {}
     for search in ("greedy", "auto"):
         code, out, _ = run(capsys, "learn", zendo2, "--json", "--quiet", "--search", search)
         assert code == 0
         accuracy[search] = json.loads(out)["train"]["accuracy"]
-    assert accuracy["greedy"] < 0.9 < 0.95 < accuracy["auto"]
+    assert accuracy["greedy"] < 0.9 < accuracy["auto"] == 1.0
     with pytest.raises(SystemExit):
         run(capsys, "learn", zendo2, "--search", "complete")
     assert "invalid choice: 'complete'" in capsys.readouterr().err

@@ -363,7 +363,15 @@ def test_beam_search_finds_what_greedy_growing_misses():
     zendo2 = Task.from_directory(DATA / "popper" / "zendo2")
     greedy = FOIL(search="greedy").fit(zendo2).theory_.score(zendo2)["accuracy"]
     auto = FOIL().fit(zendo2).theory_.score(zendo2)["accuracy"]
-    assert auto > greedy and auto >= 0.95
+    assert greedy < 0.9 and auto == 1.0
+    # The rule needs `piece(A,C)`, which keeps every example, before `coord1(C,D)` can
+    # say that two pieces share a coordinate: the beam keeps it beside clauses that keep
+    # the same examples with other bindings.
+    beam = FOIL(search="beam").fit(zendo2).theory_
+    assert beam.score(zendo2)["accuracy"] == 1.0
+    assert any(sum(lit.atom.pred == "piece" for lit in clause.body) == 2
+               and sum(lit.atom.pred == "coord1" for lit in clause.body) == 2
+               for clause in beam.clauses)
     with pytest.raises(TaskError, match="search"):
         FOIL(search="complete").fit(load("grandparent", "train"))
 

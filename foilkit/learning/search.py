@@ -9,17 +9,20 @@ the most positives (then the shortest), or None.
 
 Learning from failures: a clause that keeps no positive example is dropped
 with all its specialisations (each would cover a subset of nothing), and so
-is a clause whose examples another clause of the beam already keeps with
-fewer or equal literals. The encoding-length stop holds as in greedy growing:
-no clause longer in bits than listing the positives it covers, so noise
-stays uncovered.
+is a clause whose bindings another clause of the beam already has (its
+specialisations are the other's). Two clauses that keep the same examples
+with different bindings both stay: a literal such as `piece(A,C)` keeps every
+example but brings the piece that a later `coord1(C,D)` needs. The
+encoding-length stop holds as in greedy growing: no clause longer in bits
+than listing the positives it covers, so noise stays uncovered.
 """
 
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 
-from ..facts.bindings import covered_examples
 from . import mdl
 from .gain import info
 from .grow import Clause, Grower
@@ -63,8 +66,7 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
                     continue
                 child = clause.copy()
                 grower.add_literal(child, s.lit, n_candidates)
-                kept = covered_examples(child.table, total)
-                key = np.packbits(kept).tobytes()
+                key = _bindings_key(child.table)
                 if key in children:
                     continue
                 taken += 1
@@ -83,3 +85,10 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
         if not beam:
             break
     return None if best is None else best[1]
+
+
+def _bindings_key(table) -> bytes:
+    """The clause's binding rows as a set, whatever order they were made in."""
+    rows = np.column_stack([table.origin, *table.cols])
+    rows = rows[np.lexsort(rows.T[::-1])]
+    return hashlib.blake2b(rows.tobytes(), digest_size=16).digest()

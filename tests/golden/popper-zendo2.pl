@@ -1,4 +1,3 @@
-zendo(A) :- piece(A,B), green(B), lhs(B).
-zendo(A) :- piece(A,B), size(B,C), green(B), strange(B), coord1(B,C).
 zendo(A) :- piece(A,B), green(B), piece(A,C), red(C), piece(A,D), blue(D).
-% zendo/1: training accuracy 0.9550
+zendo(A) :- piece(A,B), lhs(B), piece(A,C), green(C), coord1(B,D), coord1(C,D).
+% zendo/1: training accuracy 1.0000

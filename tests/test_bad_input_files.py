@@ -1,7 +1,8 @@
 """Bad input, part 1: files and saves. Each test feeds one bad case and checks the outcome.
 
 Handled here:
-- `learn --save` over an input file of the task, over an existing file (without --force),
+- `learn --save` over an input file of the task (or a name its layout reads, not there
+  yet), over an existing file (without --force),
   onto a directory, into a missing directory or below a file: refused naming the user's
   path; the theory is printed before a save that fails.
 - every save goes through foilkit.fileio.atomic_write: mode from the umask, no file left
@@ -53,6 +54,21 @@ def test_save_over_the_tasks_own_examples_is_refused(task, capsys):
     code, out, err = run(capsys, "learn", task, "--save", task / "exs.pl", "--force")
     assert code == 1 and "input file of the task" in err and str(task / "exs.pl") in err
     assert (task / "exs.pl").read_text() == EXS
+
+
+@pytest.mark.parametrize("layout", ["flat", "train-test"])
+def test_save_onto_a_name_the_task_reads_is_refused(task, capsys, layout):
+    """bias.pl is not there yet, nor exs.pl at the top of a train/test task: a theory saved
+    there would be read back as part of the task, or break it, the next time."""
+    if layout == "train-test":
+        (task / "train").mkdir()
+        for name in ("bk.pl", "exs.pl"):
+            (task / name).rename(task / "train" / name)
+    before = sorted(p.relative_to(task) for p in task.rglob("*"))
+    for name in ("bias.pl", "exs.pl") if layout == "train-test" else ("bias.pl",):
+        code, out, err = run(capsys, "learn", task, "--save", task / name, "--force")
+        assert code == 1 and "the task reads a file of that name" in err and out == ""
+    assert sorted(p.relative_to(task) for p in task.rglob("*")) == before
 
 
 def test_save_over_an_existing_file_needs_force(task, tmp_path, capsys):

@@ -6,7 +6,9 @@ Handled here:
   theory so far and `timed_out_` true; a recursive target's flat pass takes at most half
   of the limit, so the recursive pass still runs;
 - Ctrl-C during `foilkit reproduce`, to the main process or to its whole process group:
-  it stops within 2 s, ends its workers, prints one line, exits 130 and leaves no output.
+  it stops within 2 s, ends its workers, prints one line, exits 130 and leaves no output;
+- an interrupt while `reproduce` computes or writes into a folder holding an older run: the
+  folder still holds the older run, whole; a finished run replaces it whole.
 """
 
 import importlib.util
@@ -16,6 +18,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -173,3 +176,65 @@ def test_ctrl_c_during_reproduce_stops_at_once(tmp_path, to_group):
     assert stderr.strip().splitlines() == ["interrupted"] and stdout == ""
     assert not any(_alive(w) for w in workers)
     assert os.listdir(tmp_path) == []
+
+
+_OLD_RUN = {name: f"old {name}\n" for name in
+            ("results.json", "table1.md", "report.md", "fig5.png", "fig6.png")}
+
+
+def _older_run(folder: Path) -> None:
+    folder.mkdir()
+    for name, text in _OLD_RUN.items():
+        (folder / name).write_text(text)
+
+
+def _folder(folder: Path) -> dict[str, str]:
+    return {p.name: p.read_text() for p in folder.iterdir()}
+
+
+@pytest.mark.skipif(importlib.util.find_spec("scipy") is None, reason="needs the modal extra")
+@pytest.mark.parametrize("when", ["computing", "writing"])
+def test_an_interrupted_reproduce_keeps_the_older_run_whole(tmp_path, monkeypatch, capsys, when):
+    """Ctrl-C while the run computes, or after it has written fig5.png of the new run: --out
+    still holds the older run, file for file, and nothing is left beside it."""
+    from foilkit.cli import main
+    from modal import experiment, report
+
+    out = tmp_path / "run"
+    _older_run(out)
+
+    def interrupted_run(*args, **kwargs):
+        if when == "computing":
+            raise KeyboardInterrupt
+        return SimpleNamespace(seconds=0.0, errors=[])
+
+    def half_write(results, folder, figures=True):
+        (Path(folder) / "fig5.png").write_text("new fig5\n")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(experiment, "run", interrupted_run)
+    monkeypatch.setattr(report, "write", half_write)
+    assert main(["reproduce", "--quick", "--quiet", "--out", str(out)]) == 130
+    assert capsys.readouterr().err == "interrupted\n"
+    assert _folder(out) == _OLD_RUN and os.listdir(tmp_path) == ["run"]
+
+
+@pytest.mark.skipif(importlib.util.find_spec("scipy") is None, reason="needs the modal extra")
+def test_a_finished_reproduce_replaces_the_older_run_whole(tmp_path, monkeypatch):
+    from foilkit.cli import main
+    from modal import experiment, report
+
+    out = tmp_path / "run"
+    _older_run(out)
+    (out / "fig6.png").unlink()  # the new run writes a file the older one lacked
+
+    def write_all(results, folder, figures=True):
+        for name in _OLD_RUN:
+            (Path(folder) / name).write_text(f"new {name}\n")
+        return [Path(folder) / name for name in _OLD_RUN]
+
+    monkeypatch.setattr(experiment, "run", lambda *a, **k: SimpleNamespace(seconds=0.0, errors=[]))
+    monkeypatch.setattr(report, "write", write_all)
+    assert main(["reproduce", "--quick", "--quiet", "--out", str(out)]) == 0
+    assert _folder(out) == {name: f"new {name}\n" for name in _OLD_RUN}
+    assert os.listdir(tmp_path) == ["run"]

@@ -127,7 +127,8 @@ def _summary(task: Task, score: dict, test: dict | None, model) -> str:
 
 
 def input_files(path: Path) -> list[Path]:
-    """The files a task at `path` is read from (a .d file, or a directory's .pl files)."""
+    """The files a task at `path` is read from (a .d file, or a directory's .pl files),
+    including those of its layout that are not there (yet)."""
     if not path.is_dir():
         return [path]
     folders = [path] + [path / sub for sub in ("train", "test") if (path / sub).is_dir()]
@@ -144,6 +145,13 @@ def check_save(save: str, inputs: list[Path], force: bool) -> None:
             raise TaskError(
                 f"--save {save}: that is an input file of the task ({source}); "
                 "choose another file"
+            )
+        if target.resolve() == source.resolve():
+            # Not there yet, but the task's layout reads it: the saved theory would become
+            # part of the task (or break it) the next time it is learned.
+            raise TaskError(
+                f"--save {save}: the task reads a file of that name ({source}), so the "
+                "theory would become part of it; choose another file"
             )
     if target.exists() and not force:
         raise TaskError(f"--save {save}: the file exists; add --force to replace it")

@@ -53,7 +53,8 @@ class DatalogError(FoilkitError):
 
     Codes follow the datalog-conformance suite: `safety_violations`,
     `unbound_variable`, `cyclic_negation`, `arity_mismatch`, `unsupported_term`,
-    `type_error`, `evaluation_error`.
+    `type_error`, `evaluation_error`; and foilkit's own `row_limit` (a derived
+    relation over `evaluate`'s `max_rows`).
     """
 
     def __init__(self, message: str, *, code: str, rule: object | None = None) -> None:

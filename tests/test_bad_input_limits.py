@@ -5,6 +5,10 @@ Handled here:
   theory pruning, the later recursive passes) and returns within 1.2 x S + 1 s with the best
   theory so far and `timed_out_` true; a recursive target's flat pass takes at most half
   of the limit, so the recursive pass still runs;
+- memory: a learned clause whose whole model is 16 million rows (`q(A,B,C,D) :- e(A,B),
+  e(C,D)` over 4,000 edges took 6 GB, then a MemoryError) is judged top-down from the
+  examples past `fixpoint.MODEL_LIMIT` rows; `evaluate(max_rows=N)` is the Datalog
+  engine's budget, a DatalogError `row_limit` naming the rule;
 - Ctrl-C during `foilkit reproduce`, to the main process or to its whole process group:
   it stops within 2 s, ends its workers, prints one line, exits 130 and leaves no output;
 - an interrupt while `reproduce` computes or writes into a folder holding an older run: the
@@ -23,8 +27,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from foilkit import FOIL, FactBase, Task
+from foilkit import FOIL, DatalogError, FactBase, Task, evaluate
+from foilkit.learning import fixpoint
 from foilkit.learning import foil as foil_module
+from foilkit.learning.theory import Theory
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -110,6 +116,54 @@ def test_a_time_limit_leaves_the_recursive_pass_its_share(monkeypatch):
     assert {str(c) for c in model.theory_.clauses} & {
         "reach(A,B) :- edge(A,C), reach(C,B).", "reach(A,B) :- edge(C,B), reach(A,C)."}
     assert model.theory_.score(task)["accuracy"] == 1.0
+
+
+# -- memory ---------------------------------------------------------------------------
+
+
+def _pairs_task(n: int) -> Task:
+    """q(A,B,C,D) holds for two edges: its clause's whole model is (2n)**2 rows."""
+    rng = np.random.default_rng(0)
+    edges = [(f"c{a}", f"c{b}") for a, b in rng.integers(0, n, (2 * n, 2))]
+    bk = FactBase()
+    bk.add_tuples("e", edges, arity=2)
+    pos = [(a, b, c, d) for (a, b), (c, d) in zip(edges[:200], edges[200:400], strict=True)]
+    return Task(bk, "q", 4, pos=pos)
+
+
+def test_a_clause_with_a_huge_model_is_learned_in_bounded_memory():
+    import tracemalloc
+
+    task = _pairs_task(2000)  # the clause's model: 16 million rows of 4 columns
+    tracemalloc.start()
+    try:
+        model = FOIL().fit(task)
+        score = model.theory_.score(task)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert str(model.theory_) == "q(A,B,C,D) :- e(A,B), e(C,D)."
+    assert score["tp"] == 200 and score["fp"] == 0
+    assert peak < 400 << 20, f"peak {peak >> 20} MB"
+
+
+def test_top_down_past_the_model_limit_gives_the_same_answers(monkeypatch):
+    task = dag_task(40, 0.1)
+    theory = Theory.from_text("reach(A,B) :- edge(A,B).\nreach(A,B) :- edge(A,C), reach(C,B).\n")
+    examples = task.pos + [(b, a) for a, b in task.pos]
+    whole = theory.covers(examples, task.background)
+    learned = str(FOIL().fit(task).theory_)
+    monkeypatch.setattr(fixpoint, "MODEL_LIMIT", 10)
+    assert theory.covers(examples, task.background).tolist() == whole.tolist()
+    assert str(FOIL().fit(task).theory_) == learned
+
+
+def test_evaluate_stops_at_its_row_budget_naming_the_rule():
+    program = "e(1,2). e(2,3). e(3,4). e(4,5).\np(X,Y) :- e(X,Y).\np(X,Z) :- p(X,Y), e(Y,Z).\n"
+    assert evaluate(program, max_rows=10).count("p", 2) == 10
+    with pytest.raises(DatalogError, match="p/2 would hold over max_rows=9 rows") as info:
+        evaluate(program, max_rows=9)
+    assert info.value.code == "row_limit" and "p(X,Z) :- p(X,Y), e(Y,Z)." in str(info.value)
 
 
 # -- Ctrl-C during reproduce ----------------------------------------------------------

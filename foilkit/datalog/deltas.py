@@ -49,6 +49,8 @@ class Relation:
         self._delta_indexes: dict[Pattern, KeyedIndex] = {}
         #: New rows of this round not yet committed: keys, or rows when not `encoded`.
         self._staged: list[np.ndarray] = []
+        #: Rows in `_staged`: the relation holds `len(self) + staged_rows` distinct rows.
+        self.staged_rows = 0
         #: Per column, a mark per id seen, and the number marked; chunks counted.
         self._seen: list[np.ndarray] = [np.zeros(0, dtype=bool) for _ in range(arity)]
         self._distinct = [0] * arity
@@ -128,10 +130,12 @@ class Relation:
             new, first = self.keyset.add_new(keys, return_index=True)
             if len(new):
                 self._staged.append(np.stack([c[first] for c in cols], axis=1))
+        self.staged_rows += len(new)
 
     def commit(self) -> np.ndarray:
         """Make the staged rows the new delta (and part of the relation); return them."""
         staged, self._staged = self._staged, []
+        self.staged_rows = 0
         self._delta_indexes.clear()
         if not staged:
             self.delta = np.empty((0, self.arity), dtype=np.int64)

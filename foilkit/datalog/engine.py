@@ -60,17 +60,19 @@ def evaluate(
     dialect: str = "prolog",
     filename: str | None = None,
     lines: Mapping[Clause, int] | None = None,
+    max_rows: int | None = None,
 ) -> FactBase:
     """The fact base of everything `program` derives from `facts` (and its own facts).
 
     `program` is a foilkit `Program` or its text (parsed in `dialect`). `facts`
     is never changed: the result is a new FactBase sharing its symbol table.
     `filename` and `lines` (the line of each rule) only serve error messages,
-    which then start with `file:line:`.
+    which then start with `file:line:`. `max_rows` is a memory budget: once a
+    derived relation would hold more rows, evaluation stops (`row_limit`).
 
     Raises DatalogError (`.code`: `unbound_variable`, `safety_violations`,
     `cyclic_negation`, `arity_mismatch`, `unsupported_term`, `type_error`,
-    `evaluation_error`) naming the rule at fault.
+    `evaluation_error`, `row_limit`) naming the rule at fault.
     """
     if not isinstance(program, Program | str):
         raise TypeError(
@@ -103,7 +105,7 @@ def evaluate(
         _check_arities(result, rules, where)
     for rule in rules:
         result.declare(*rule.head.key)
-    _Engine(result).run(rules)
+    _Engine(result, max_rows).run(rules)
     return result
 
 
@@ -159,8 +161,9 @@ def _stratify(rules: list[FlatRule]) -> list[list[Key]]:
 class _Engine:
     """Relations by predicate during one evaluation; `run` fills them stratum by stratum."""
 
-    def __init__(self, facts: FactBase) -> None:
+    def __init__(self, facts: FactBase, max_rows: int | None = None) -> None:
         self.facts = facts
+        self.max_rows = max_rows
         self.symbols = facts.symbols
         self.rels: dict[Key, Relation] = {}
         self._orders: dict[tuple, tuple[int, ...]] = {}
@@ -209,6 +212,13 @@ class _Engine:
             try:
                 for cols, n in p.run(self):
                     head.stage(cols, n)
+                    # Checked per piece of a join (at most plans.MAX_ROWS rows), so the
+                    # relation never grows far past the budget before evaluation stops.
+                    if self.max_rows is not None and len(head) + head.staged_rows > self.max_rows:
+                        name, arity = p.rule.head.key
+                        raise rule_error(f"{name}/{arity} would hold over max_rows="
+                                         f"{self.max_rows:,} rows", "row_limit",
+                                         p.rule.clause, p.rule.where)
             except EvalError as err:
                 raise rule_error(str(err), err.code, p.rule.clause, p.rule.where) from None
 

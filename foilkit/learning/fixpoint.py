@@ -23,6 +23,11 @@ from .clauses import clause_from_lits
 # join may make while the fixpoint is evaluated top-down (past it, the theory is too costly).
 CALL_LIMIT = 5_000_000
 
+# Rows a derived relation may reach bottom-up. The whole model of a learned clause can be
+# far larger than what its queries need (`q(A,B,C,D) :- e(A,B), e(C,D)` over 4,000 edges
+# is 16 million rows: once 6 GB and a MemoryError); past this, top-down from the queries.
+MODEL_LIMIT = 2_000_000
+
 
 def derive(
     plans: Sequence[Sequence[Lit]],
@@ -74,7 +79,8 @@ def _fresh_name(stem: str, taken: set[str]) -> str:
 
 
 def _bottom_up(clauses, key, store: Store, base: np.ndarray | None) -> np.ndarray | None:
-    """The target's rows in the Datalog engine's model, None when it refuses the clauses."""
+    """The target's rows in the Datalog engine's model, None when it refuses the clauses
+    or a relation grows past MODEL_LIMIT rows."""
     from ..datalog.engine import evaluate
 
     external = store.facts.externals
@@ -85,7 +91,7 @@ def _bottom_up(clauses, key, store: Store, base: np.ndarray | None) -> np.ndarra
         facts.add_rows(key, base)
     facts.declare(*key)
     try:
-        rows = evaluate(Program(clauses), facts).relation(*key)
+        rows = evaluate(Program(clauses), facts, max_rows=MODEL_LIMIT).relation(*key)
     except FoilkitError:
         return None
     return np.asarray(rows, dtype=np.int64)

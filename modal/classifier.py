@@ -337,7 +337,9 @@ class ModeClassifier(Estimator):
         that covered no negative when it was learned and now covers some, or
         whose share of negatives grew by more than `lda_fp_rate`, is
         specialised (FOIL on the rows it covers, its body kept in front), one
-        that covers no positive any more is dropped; when
+        that covers no positive any more is dropped, and so is one FOIL's
+        covering loop would not accept in its place (`modal.revision.acceptable`:
+        too few positives beside the earlier clauses' for what it covers); when
         the clauses leave more positives uncovered than before, FOIL adds
         clauses for the uncovered ones (against all negatives); the LDAs are
         refitted. The pair is learned afresh when the revision's encoding

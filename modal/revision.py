@@ -3,16 +3,17 @@
 `ModeClassifier.revise` keeps each pair's clauses and checks them on every
 row: a clause that now lets through negatives is specialised (FOIL on the
 rows it covers, its body kept in front, `conjoin`), one that covers no
-positive any more (the segmenter relabelled them) is dropped, positives no
-clause covers get clauses of their own, and the rule is judged by its two-part
-encoding length (`rule_bits`) against the pair's last fresh theory. Each time
-the pair's rows have doubled since that theory a fresh one is learned and
-kept when it is no longer: a consistent rule's bits per example only fall as
-examples come, so against the stale figure alone a clause learned on the
-first few examples, never contradicted since but broader than what all of
-them support, would stay for good (development seeds 101-103, order 1: 45
-test steps apart from the batch fit, 4 with the check). The fresh fits cost
-at most about twice one fit of the pair on all its rows.
+positive any more (the segmenter relabelled them) or that FOIL would no
+longer accept (`acceptable`) is dropped, positives no clause covers get
+clauses of their own, and the rule is judged by its two-part encoding length
+(`rule_bits`) against the pair's last fresh theory. Each time the pair's rows
+have doubled since that theory a fresh one is learned and kept when it is no
+longer: a consistent rule's bits per example only fall as examples come, so
+against the stale figure alone a clause learned on the first few examples,
+never contradicted since but broader than what all of them support, would
+stay for good (development seeds 101-103, order 1: 45 test steps apart from
+the batch fit, 4 with the check). The fresh fits cost at most about twice
+one fit of the pair on all its rows.
 """
 
 from __future__ import annotations
@@ -73,6 +74,11 @@ def revise_pair(clf: ModeClassifier, X: np.ndarray, patterns: FactPatterns, mode
         clauses.append(clause)
     if how:
         covered = clause_coverage(clauses, patterns, clf.focus_)[patterns.row[rows]]
+    keep = acceptable(clf, covered, is_pos)
+    if not keep.all():
+        how += ["dropped"] * int((~keep).sum())
+        clauses = [c for c, k in zip(clauses, keep, strict=True) if k]
+        covered = covered[:, keep]
     missed = is_pos & ~covered.any(axis=1)
     # New positives that no clause covers: FOIL's covering loop would go on for them.
     if missed.sum() > old.stats.get("uncovered", 0):
@@ -99,6 +105,37 @@ def revise_pair(clf: ModeClassifier, X: np.ndarray, patterns: FactPatterns, mode
         rule.stats["fresh_bits"] = again.stats["fresh_bits"]
         rule.stats["fresh_rows"] = len(rows)
     return rule, "+".join(how) or "kept"
+
+
+def acceptable(clf: ModeClassifier, covered: np.ndarray, is_pos: np.ndarray) -> np.ndarray:
+    """Which clauses (columns of `covered`, the pair's rows) FOIL's covering loop would
+    accept in this order.
+
+    FOIL takes a clause only when the positives it adds to those of the
+    clauses before it are at least `min_accuracy` of what it covers besides
+    them, and its false-positive rate is at most `max_fp_rate` (`foilkit.FOIL`:
+    on the grow and the held-out split, here on all rows). A kept clause falls
+    below that as negatives come when FOIL finds nothing to specialise it with:
+    the batch fit has no such clause and leaves its positives to the final LDA,
+    while the revision kept it with an LDA fitted on its few positives and many
+    negatives, which took steps of the other mode on unseen data (ball.vx,
+    Dynamics defaults, development seeds 0-2 / 100-102, order 3: `east_of(B,A),
+    box(B)` at 157 positives to 421 negatives, 288 test steps apart from the
+    batch fit; 4 with this check, the revised model the more accurate). A
+    repeated clause, or one covering only positives that earlier ones cover,
+    adds none and goes too.
+    """
+    keep = np.zeros(covered.shape[1], dtype=bool)
+    earlier = np.zeros(covered.shape[0], dtype=bool)
+    for k in range(covered.shape[1]):
+        hit = covered[:, k]
+        new = int((hit & is_pos & ~earlier).sum())
+        fp = int((hit & ~is_pos).sum())
+        rate_ok = clf.max_fp_rate is None or fp <= clf.max_fp_rate * int(hit.sum())
+        if new and new >= clf.min_accuracy * (new + fp) and rate_ok:
+            keep[k] = True
+            earlier |= hit
+    return keep
 
 
 def rule_bits(rule: PairRule, accepted: np.ndarray, is_pos: np.ndarray) -> float:

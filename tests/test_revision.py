@@ -1,5 +1,7 @@
 """modal.revision: clauses conjoined on revision, their redundant binding literals left out;
-clauses left without positives dropped."""
+clauses left without positives, too inaccurate for FOIL, or adding no positive dropped."""
+
+import dataclasses
 
 import numpy as np
 
@@ -75,3 +77,32 @@ def test_a_clause_left_without_positives_is_dropped_not_grown():
     assert clf.revised_ == ["dropped+extended"]
     assert [str(c) for c in clf.pairs_[0].clauses] == ["mode(A) :- on_top(A,B)."]
     assert np.array_equal(clf.predict(X2, facts2), modes2)
+
+
+def test_a_clause_foil_can_no_longer_accept_is_dropped_as_the_batch_fit_leaves_it_out():
+    # New negatives share the positives' facts: FOIL finds no literal to specialise the
+    # clause with, and at 6 positives to 12 negatives it is under min_accuracy (0.5), so
+    # the batch fit has no clause; kept, its LDA would decide on a few positives.
+    facts = [TOUCH] * 6 + [AIR] * 30
+    modes = np.array([1] * 6 + [0] * 30)
+    clf = ModeClassifier().fit(np.arange(36.0).reshape(-1, 1), facts, modes, focus="b")
+    assert [str(c) for c in clf.pairs_[0].clauses] == ["mode(A) :- intersect(A,B)."]
+    facts2, modes2 = [*facts, *[TOUCH] * 12], np.concatenate([modes, [0] * 12])
+    X2 = np.arange(48.0).reshape(-1, 1)
+    clf.revise(X2, facts2, modes2, {(1, 0): clf.pairs_[0]})
+    batch = ModeClassifier().fit(X2, facts2, modes2, focus="b")
+    assert clf.revised_ == ["dropped"]
+    assert clf.pairs_[0].clauses == batch.pairs_[0].clauses == ()
+    assert clf.pairs_[0].describe() == batch.pairs_[0].describe()
+
+
+def test_a_repeated_clause_is_dropped():
+    facts = [TOUCH] * 6 + [AIR] * 12
+    modes = np.array([1] * 6 + [0] * 12)
+    X = np.arange(18.0).reshape(-1, 1)
+    clf = ModeClassifier().fit(X, facts, modes, focus="b")
+    rule = clf.pairs_[0]
+    twice = dataclasses.replace(rule, clauses=rule.clauses * 2, ldas=rule.ldas * 2)
+    clf.revise(X, facts, modes, {(1, 0): twice})
+    assert clf.revised_ == ["dropped"]
+    assert clf.pairs_[0].clauses == rule.clauses

@@ -2,6 +2,7 @@
 
 from foilkit.datalog.costs import Stats, order
 from foilkit.datalog.safety import flatten
+from foilkit.errors import DatalogError
 from foilkit.language.parser import parse_program
 
 
@@ -35,3 +36,35 @@ def test_long_bodies_are_ordered_greedily_and_completely():
     stats = [Stats(100 * (i + 1), (50, 50)) for i in range(8)]
     chosen = order(r, stats)
     assert sorted(chosen) == list(range(8)) and chosen[0] == 0
+
+
+def test_the_pruned_search_picks_what_costing_every_order_picks():
+    import random
+    from itertools import permutations
+
+    from foilkit.datalog.costs import _Estimate
+
+    def every_order(r, stats):
+        best, best_cost = None, None
+        for candidate in permutations(range(len(r.positive))):
+            estimate = _Estimate(r, stats)
+            for i in candidate:
+                estimate.step(i)
+            if best_cost is None or estimate.cost < best_cost:
+                best, best_cost = list(candidate), estimate.cost
+        return best
+
+    rng = random.Random(7)
+    checked = 0
+    while checked < 150:
+        atoms = [f"r{j}({','.join(rng.choice('ABCD') for _ in range(rng.randint(1, 3)))})"
+                 for j in range(rng.randint(1, 6))]
+        test = ", A \\= B" if rng.random() < 0.3 else ""
+        try:
+            r = rule(f"h(A) :- {', '.join(atoms)}{test}.")
+        except DatalogError:  # an unsafe random rule
+            continue
+        stats = [Stats(rng.randint(1, 10**6), [rng.randint(1, 10**4) for _ in a.args],
+                       delta=rng.random() < 0.3) for a in r.positive]
+        assert order(r, stats) == every_order(r, stats)
+        checked += 1

@@ -28,7 +28,6 @@ round, a whole relation's grows with it).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from itertools import permutations
 
 from ..language.terms import Const, Var, term_vars
 from .safety import FlatRule
@@ -59,12 +58,7 @@ def order(rule: FlatRule, stats: Sequence[Stats]) -> list[int]:
     least estimated cost; ties keep the atoms' own order."""
     atoms = list(range(len(rule.positive)))
     if len(atoms) <= EXHAUSTIVE:
-        best, best_cost = atoms, None
-        for candidate in permutations(atoms):
-            cost = _Estimate(rule, stats).run(candidate)
-            if best_cost is None or cost < best_cost:
-                best, best_cost = list(candidate), cost
-        return best
+        return _cheapest(_Estimate(rule, stats), atoms)
     estimate = _Estimate(rule, stats)
     chosen: list[int] = []
     while atoms:
@@ -73,6 +67,32 @@ def order(rule: FlatRule, stats: Sequence[Stats]) -> list[int]:
         chosen.append(nxt)
         atoms.remove(nxt)
     return chosen
+
+
+def _cheapest(start: _Estimate, atoms: list[int]) -> list[int]:
+    """The first order, in permutation order, of least cost: every order, depth first,
+    each prefix estimated once, and a prefix left as soon as it costs as much as the
+    best whole order (a step never lowers the cost, and ties keep the earlier order)."""
+    best: list[int] = atoms
+    best_cost: float | None = None
+    prefix: list[int] = []
+
+    def visit(estimate: _Estimate, rest: list[int]) -> None:
+        nonlocal best, best_cost
+        for k, i in enumerate(rest):
+            nxt = estimate.copy() if len(rest) > 1 else estimate
+            cost = nxt.step(i)
+            if best_cost is not None and cost >= best_cost:
+                continue
+            prefix.append(i)
+            if len(rest) == 1:
+                best, best_cost = list(prefix), cost
+            else:
+                visit(nxt, rest[:k] + rest[k + 1:])
+            prefix.pop()
+
+    visit(start, atoms)
+    return best
 
 
 class _Estimate:
@@ -95,11 +115,6 @@ class _Estimate:
         other.distinct = dict(self.distinct)
         other.tests, other.negations = list(self.tests), list(self.negations)
         return other
-
-    def run(self, atoms: Sequence[int]) -> float:
-        for i in atoms:
-            self.step(i)
-        return self.cost
 
     def step(self, i: int) -> float:
         """Join atom `i`; the cost so far."""

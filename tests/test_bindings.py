@@ -133,3 +133,18 @@ def test_start_from_no_tuples_keeps_the_width():
     table = Table.start(np.empty((0, 3), dtype=np.int64))
     assert len(table) == 0
     assert table.width == 3
+
+
+def test_remembered_coverage_follows_the_examples_not_the_array():
+    fb = FactBase()
+    fb.add_tuples("p", [("a", "b"), ("b", "c")])
+    store = Store(fb)
+    body = [Lit("p", (0, 1))]
+    ids = store.intern([("a", "b"), ("a", "c")])
+    assert bindings.body_covers(store, ids, body).tolist() == [True, False]
+    ids[1] = store.intern([("b", "c")])[0]  # the same array, other examples
+    assert bindings.body_covers(store, ids, body).tolist() == [True, True]
+    frozen = ids.copy()
+    frozen.flags.writeable = False
+    assert bindings.body_covers(store, frozen, body).tolist() == [True, True]
+    assert bindings.body_covers(store, frozen, [Lit("p", (1, 0))]).tolist() == [False, False]

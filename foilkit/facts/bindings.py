@@ -240,6 +240,9 @@ class Store:
         # body_covers results by (examples, body): the learner asks again and again
         # about the clauses it is not changing while it prunes a theory.
         self._covers: dict[tuple, np.ndarray] = {}
+        # The digest of the last read-only example array asked about, by identity: hashing
+        # 120k examples costs more than many of the coverages it looks up.
+        self._digest: tuple[np.ndarray, bytes] | None = None
 
     @property
     def radix(self) -> int:
@@ -474,11 +477,21 @@ def covered_examples(table: Table, n_examples: int) -> np.ndarray:
 _COVERS_KEPT = 1 << 24
 
 
+def _digest(store: Store, tuples: np.ndarray) -> bytes:
+    last = store._digest
+    if last is not None and last[0] is tuples:
+        return last[1]
+    digest = hashlib.sha1(tuples.data, usedforsecurity=False).digest()
+    # Only an array that owns its data and is read-only cannot change under the digest.
+    if not tuples.flags.writeable and tuples.base is None:
+        store._digest = (tuples, digest)
+    return digest
+
+
 def body_covers(store: Store, tuples: np.ndarray, body: Sequence[Lit]) -> np.ndarray:
     """Boolean per example tuple: does the clause body hold for it?"""
     tuples = np.ascontiguousarray(tuples, dtype=np.int64)
-    digest = hashlib.sha1(tuples.data, usedforsecurity=False).digest()
-    key = (tuple(body), tuples.shape, digest, store.radix)
+    key = (tuple(body), tuples.shape, _digest(store, tuples), store.radix)
     known = store._covers.get(key)
     if known is not None:
         return known.copy()

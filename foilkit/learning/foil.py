@@ -495,6 +495,7 @@ class Covering:
         held_out = bool(test.any())
         judge = test if held_out else active
         tuples = examples[judge]
+        tuples.flags.writeable = False  # asked about again and again: body_covers keeps its digest
         neg = ~problem.is_pos[judge]
 
         def errors(body: list[Lit]) -> float:

@@ -43,6 +43,7 @@ def prune_theory(
     `out_of_time()` turns true, the theory is returned as pruned so far.
     """
     tuples = problem.examples[grow]
+    tuples.flags.writeable = False  # asked about again and again: body_covers keeps its digest
     is_pos = problem.is_pos[grow]
     recursive = problem.recursive and any(calls_target(c.body, problem.target) for c in clauses)
     saved = problem.store.rows(problem.target)

@@ -22,12 +22,12 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
+from bench.development import marked
 from bench.foil import SHARED_DATA, flip_labels, machine, table
 from foilkit import FOIL, Task
 from foilkit.fileio import atomic_write
 from foilkit.learning.task import read_tasks
 
-DEVELOPMENT = {"trains1", "zendo1", "iggp-rps-next-score", "qs44"}
 NOISE = 0.05
 
 
@@ -115,7 +115,8 @@ def main(argv: list[str] | None = None) -> int:
     for name, tasks, tests in cases(args.data):
         if args.only and name not in args.only:
             continue
-        row = [name + (" (dev.)" if name.split("/")[1] in DEVELOPMENT else "")]
+        group, task = name.split("/")
+        row = [f"{group}/{marked(task)}"]
         for search in args.searches:
             train, held, cpu, size = measure(tasks, tests, search)
             cpus[search].append(cpu)

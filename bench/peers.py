@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from bench import foil_tasks
+from bench.development import DEVELOPMENT_TASKS, marked
 from bench.peer_systems import (
     CACHE,
     Run,
@@ -370,7 +371,7 @@ def checks(case: Case, n: int, ours: Outcome, foil6: Outcome, popper: Outcome | 
 
 def row(case: Case, n: int, ours: Outcome, foil6: Outcome, popper: Outcome | None,
         verdicts: dict, with_popper: bool) -> list[str]:
-    cells = [f"{case.group}/{case.name}", str(n), *_cell(ours), *_cell(foil6)]
+    cells = [f"{case.group}/{marked(case.name)}", str(n), *_cell(ours), *_cell(foil6)]
     if with_popper:
         cells += list(_cell(popper))
     cells.append("; ".join(f"{k}: {_verdict(v)}" for k, v in verdicts.items()))
@@ -384,10 +385,14 @@ def table(header: list[str], rows: list[list[str]]) -> str:
 
 
 def summary(results: list[tuple[Case, dict]]) -> list[str]:
+    """One line per target: where it is met, missed or not measured, on the tasks not
+    tuned on (`bench.development`); the development tasks are named apart."""
     lines = []
     names = sorted({k for _, v in results for k in v})
+    tuned = sorted({f"{c.group}/{c.name}" for c, _ in results if c.name in DEVELOPMENT_TASKS})
     for name in names:
-        judged = [(c, v[name]) for c, v in results if name in v]
+        judged = [(c, v[name]) for c, v in results
+                  if name in v and c.name not in DEVELOPMENT_TASKS]
         met = [c for c, ok in judged if ok is True]
         missed = [f"{c.group}/{c.name}" for c, ok in judged if ok is False]
         unmeasured = [f"{c.group}/{c.name}" for c, ok in judged if ok is None]
@@ -397,6 +402,8 @@ def summary(results: list[tuple[Case, dict]]) -> list[str]:
         if unmeasured:
             text += f"; not measured on {', '.join(unmeasured)}"
         lines.append(text)
+    if tuned:
+        lines.append(f"- Not counted above, as developed and tuned on: {', '.join(tuned)}")
     return lines
 
 

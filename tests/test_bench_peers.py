@@ -119,3 +119,15 @@ def test_prolog_tasks_scores_every_program_with_one_scorer(tmp_path):
     assert "foilkit default 1 of 1, foilkit mdl=False 0 of 1, Popper 0 of 1" in text
     assert "mdl=False: Theory.score says 1.000" in text
     assert "Popper: no solution \\| none" in text
+
+
+def test_development_tasks_are_marked_and_left_out_of_the_counts(tmp_path):
+    from bench.peers import Case, summary
+
+    def case(name):
+        return Case(name, "popper", tmp_path, tmp_path / f"{name}.d", [])
+
+    lines = summary([(case("zendo1"), {"acc >= FOIL 6": False}),
+                     (case("trains2"), {"acc >= FOIL 6": True})])
+    assert lines[0] == "- **acc >= FOIL 6**: met on 1 of 1"
+    assert lines[1] == "- Not counted above, as developed and tuned on: popper/zendo1"

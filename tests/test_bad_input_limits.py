@@ -4,7 +4,9 @@ Handled here:
 - `FOIL(time_limit=S)`: every phase checks the deadline (clause growing, clause pruning,
   theory pruning, the later recursive passes) and returns within 1.2 x S + 1 s with the best
   theory so far and `timed_out_` true; a recursive target's flat pass takes at most half
-  of the limit, so the recursive pass still runs;
+  of the limit, so the recursive pass still runs; flat clauses cut short that cannot be
+  evaluated over the whole domain leave the positives as the recursive pass's lookup
+  (`learn --time-limit 20` on bench.limits' dag300 failed with a join-limit error);
 - memory: a learned clause whose whole model is 16 million rows (`q(A,B,C,D) :- e(A,B),
   e(C,D)` over 4,000 edges took 6 GB, then a MemoryError) is judged top-down from the
   examples past `fixpoint.MODEL_LIMIT` rows; `evaluate(max_rows=N)` is the Datalog
@@ -27,7 +29,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from foilkit import FOIL, DatalogError, FactBase, Task, evaluate
+from foilkit import FOIL, DatalogError, FactBase, FoilkitError, Task, evaluate
 from foilkit.learning import fixpoint
 from foilkit.learning import foil as foil_module
 from foilkit.learning.theory import Theory
@@ -92,6 +94,20 @@ def test_the_deadline_stops_pruning_and_the_later_passes(monkeypatch):
     assert model.timed_out_
     assert len(covers) == 1, "the recursive passes ran after the deadline"
     assert pruned == covers and len(model.theory_) == covers[0]
+
+
+def test_flat_clauses_too_costly_to_complete_leave_the_positives_to_look_up(monkeypatch):
+    """dag300 under `--time-limit 20`: the flat pass stopped with a clause whose head
+    variable only a negated literal binds; the Datalog engine refused it, top-down over
+    every node pair passed CALL_LIMIT, and `foilkit learn` failed with that error."""
+    task = dag_task(40, 0.1)
+
+    def too_costly(*args):
+        raise FoilkitError("literal edge/2 would join 3866883 bindings into 5973229 rows")
+
+    monkeypatch.setattr(foil_module, "derive", too_costly)
+    model = FOIL().fit(task)
+    assert model.theory_.score(task)["accuracy"] == 1.0
 
 
 class _TickingClock:

@@ -75,7 +75,9 @@ class FOIL(Estimator):
     that fraction of the examples to prune literals on (as the modal layer
     does, 0.25) and drops clauses whose false-positive rate there exceeds
     `max_fp_rate`; `time_limit` seconds (for a recursive target, the pass
-    without recursion gets half); `progress` bar on a terminal;
+    without recursion gets half); `max_tuples` rows a clause's binding table
+    may reach (a literal that would join it into more is not chosen: with the
+    fixpoints' `MODEL_LIMIT`, the learner's memory budget); `progress` bar on a terminal;
     `verbose` 1 or 2 reports the learner's steps on standard error
     (`foilkit.learning.trace`).
 
@@ -369,12 +371,19 @@ class Covering:
         return clauses
 
     def _completion(self, problem: Problem, clauses: list[Clause], base: np.ndarray):
-        """`base` and what `clauses` derive from it, minus the known negatives."""
+        """`base` and what `clauses` derive from it, minus the known negatives (`base`
+        alone when the clauses cannot be evaluated within the fixpoint's limits)."""
         queries = problem.universe(_UNIVERSE_LIMIT)
         if queries is None:
             queries = problem.examples
-        derived = derive([c.body for c in clauses], problem.target, problem.store, queries,
-                              base)
+        try:
+            derived = derive([c.body for c in clauses], problem.target, problem.store, queries,
+                             base)
+        except FoilkitError:
+            # Clauses the Datalog engine refuses (a head variable only a negated literal
+            # binds) and that are too costly top-down over the whole domain: the recursive
+            # pass looks up the positives alone, as FOIL does.
+            return base
         negatives = problem.examples[~problem.is_pos]
         return derived[~np.isin(row_keys(derived), row_keys(negatives))]
 

@@ -11,11 +11,18 @@ Handled here:
   early with "not a text file"; a UTF-8 byte-order mark is accepted.
 - `world --out .`, a missing folder, and a text file given to `world --summary`.
 - `learn .` names the task after the current directory; `learn --bogus` shows learn's usage;
-  `<Theory ...: 1 clause>`; theory files round-trip every legal name (hypothesis).
+  `<Theory ...: 1 clause>`; theory files round-trip every legal name (hypothesis);
+  `reproduce --help` says what `--quick` measures and its CPU and wall time on 2 cores.
+
+Covered elsewhere: a printed theory runs as a Datalog program (tutorial 1's claim, with a
+head variable only a negated literal mentions): tests/test_foil.py::
+test_printed_theories_run_as_datalog_programs, and the tutorial's code blocks
+(tests/test_docs.py); the errors and exit codes: docs/errors.md, whose code block runs too.
 """
 
 import os
 import stat
+import time
 
 import pytest
 from hypothesis import given, settings
@@ -174,12 +181,21 @@ def test_theory_save_onto_a_directory_is_a_named_error(tmp_path):
 # -- the one text reader ------------------------------------------------------------
 
 
-def test_a_file_of_nuls_fails_on_the_first_block(tmp_path):
+def test_a_file_of_nuls_fails_on_the_first_block(tmp_path, capsys):
     path = tmp_path / "zeros.pl"
     with open(path, "wb") as f:
         f.truncate(1 << 30)  # a sparse 1 GiB of NULs: nothing is written to disk
     with pytest.raises(FileError, match="not a text file .a NUL byte at byte 1."):
         read_text(path)
+    task = tmp_path / "t"
+    task.mkdir()
+    (task / "exs.pl").write_text(EXS)
+    os.link(path, task / "bk.pl")
+    for command, source in (("datalog", path), ("learn", task)):
+        start = time.perf_counter()
+        code, out, err = run(capsys, command, source)
+        assert code == 1 and out == "" and time.perf_counter() - start < 10
+        assert err.endswith(": not a text file (a NUL byte at byte 1)\n")
 
 
 @pytest.mark.parametrize("command", ["datalog", "learn"])
@@ -221,6 +237,15 @@ def test_a_text_file_to_world_summary(tmp_path, capsys):
 
 
 # -- theory text --------------------------------------------------------------------
+
+
+def test_reproduce_help_says_what_quick_measures_and_how_long_it_takes(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["reproduce", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert info.value.code == 0 and "two minutes" not in text
+    assert "to check the pipeline, not the paper's numbers" in text
+    assert "s of CPU" in text and "wall on 2 cores" in text
 
 
 def test_repr_counts_clauses_in_the_singular():

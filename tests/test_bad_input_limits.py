@@ -7,7 +7,8 @@ Handled here:
   of the limit, so the recursive pass still runs; flat clauses cut short that cannot be
   evaluated over the whole domain leave the positives as the recursive pass's lookup
   (`learn --time-limit 20` on bench.limits' dag300 failed with a join-limit error);
-- memory: a learned clause whose whole model is 16 million rows (`q(A,B,C,D) :- e(A,B),
+- memory: the non-linear closure of a 1,000-node chain (once 4.7 GB) stays under 200 MB;
+  a learned clause whose whole model is 16 million rows (`q(A,B,C,D) :- e(A,B),
   e(C,D)` over 4,000 edges took 6 GB, then a MemoryError) is judged top-down from the
   examples past `fixpoint.MODEL_LIMIT` rows; `evaluate(max_rows=N)` is the Datalog
   engine's budget, a DatalogError `row_limit` naming the rule;
@@ -161,6 +162,22 @@ def test_a_clause_with_a_huge_model_is_learned_in_bounded_memory():
     assert str(model.theory_) == "q(A,B,C,D) :- e(A,B), e(C,D)."
     assert score["tp"] == 200 and score["fp"] == 0
     assert peak < 400 << 20, f"peak {peak >> 20} MB"
+
+
+def test_the_non_linear_closure_of_a_1000_node_chain_stays_small():
+    """tc(X,Z) :- tc(X,Y), tc(Y,Z): 499,500 answers. At 3438d7e the process peaked at
+    4,699 MB (bench/results/limits.md); joins are now cut into pieces of bounded size."""
+    import tracemalloc
+
+    text = "".join(f"e({i},{i + 1}).\n" for i in range(999))
+    tracemalloc.start()
+    try:
+        got = evaluate(text + "tc(X,Y) :- e(X,Y).\ntc(X,Z) :- tc(X,Y), tc(Y,Z).\n")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert got.count("tc", 2) == 499_500
+    assert peak < 200 << 20, f"peak {peak >> 20} MB"
 
 
 def test_top_down_past_the_model_limit_gives_the_same_answers(monkeypatch):

@@ -3,6 +3,7 @@
     foilkit reproduce --out results/            # the paper's protocol (under 30 min, 2 cores)
     foilkit reproduce --quick --out /tmp/quick   # a reduced protocol: ~65 s CPU, 2-4 min on 2 cores
     foilkit reproduce --jobs 1 --seed 3
+    foilkit reproduce --quick --backend dask     # on the running Dask client, or a local cluster
 
 Writes table1.md, fig5.png, fig6.png, results.json and report.md into a new
 folder beside --out, then swaps it in, so --out holds one complete run (the
@@ -20,6 +21,7 @@ import tempfile
 from pathlib import Path
 
 from foilkit.commands import positive_int
+from modal.task_pool import BACKENDS
 
 
 def _seed(text: str) -> int:
@@ -51,6 +53,12 @@ def register_reproduce(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                         help="processes running orders and baselines side by side "
                         "(default: all cores)")
+    parser.add_argument("--backend", choices=BACKENDS, default="processes",
+                        help="where --jobs run: processes = a pool of processes on this "
+                        "machine (default); loky, dask, ray = joblib's backends, as in "
+                        "`foilkit learn --backend` (dask: the running Dask client or a local "
+                        "cluster of --jobs workers, extra 'dask'; ray: extra 'ray'). The same "
+                        "results on every backend")
     parser.add_argument("--seed", type=_seed, default=0, metavar="S",
                         help="seed of the presentation orders and the learners (default 0); "
                         "the simulation seeds are the protocol's own")
@@ -102,7 +110,8 @@ def run_reproduce(args: argparse.Namespace) -> int:
         if not args.quiet and experiment.model_class() is None:
             print("foilkit reproduce: modal.model.ModalModel is not available; running the "
                   "baselines only", file=sys.stderr)
-        results = experiment.run(settings, jobs=args.jobs, progress=progress)
+        results = experiment.run(settings, jobs=args.jobs, progress=progress,
+                                 backend=args.backend)
         names = [p.name for p in report.write(results, staged)]
         _swap_in(staged, out)
     finally:

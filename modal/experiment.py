@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from modal.errors import ModalError
-from modal.task_pool import cpu_seconds, default_jobs, run_tasks
+from modal.task_pool import BACKENDS, cpu_seconds, default_jobs, run_tasks, session
 
 MODELS = ("vx", "vy")
 TARGETS = {"vx": "ball.vx", "vy": "ball.vy"}
@@ -510,15 +510,23 @@ def build_context(settings: Settings, progress: bool = False) -> tuple[Context, 
 
 def run(
     settings: Settings, jobs: int | None = None, progress: bool = False,
-    context: Context | None = None,
+    context: Context | None = None, backend: str = "processes",
 ) -> Results:
-    """Run the whole protocol; `jobs` processes (default: all cores), 1 runs in this process."""
+    """Run the whole protocol, `jobs` tasks at a time (default: all cores) on `backend`.
+
+    "processes" (the default) is a pool of spawned processes on this machine, and one job
+    runs in this process; "loky", "dask" and "ray" are `foilkit.fit_each`'s joblib
+    backends (a running Dask client, or a local cluster of `jobs` workers; a running or
+    local Ray). The tasks are seeded, so every backend gives the same results.
+    """
     check_settings(settings)
     start = time.perf_counter()
     cpu_start = cpu_seconds()
     jobs = default_jobs() if jobs is None else jobs
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ModalError(f"jobs must be a positive integer, got {jobs!r}")
+    if backend not in BACKENDS:
+        raise ModalError(f"unknown backend {backend!r}: choose one of {', '.join(BACKENDS)}")
     data_seconds = 0.0
     if context is None:
         context, data_seconds = build_context(settings, progress)
@@ -542,10 +550,11 @@ def run(
     last_keys = sorted({row[-1] for row in keys})
     for key in last_keys:
         tasks += eb.last_point_tasks(key)
-    done = _execute(ctx, tasks, jobs, progress)
-    best = eb.strongest(done, keys[0][-1])
-    more = [t for t in eb.curve_tasks(best, unique) if t not in done]
-    done.update(_execute(ctx, more, jobs, progress))
+    with session(backend, jobs):
+        done = _execute(ctx, tasks, jobs, progress, backend)
+        best = eb.strongest(done, keys[0][-1])
+        more = [t for t in eb.curve_tasks(best, unique) if t not in done]
+        done.update(_execute(ctx, more, jobs, progress, backend))
     results = _collect(ctx, keys, done, has_model)
     results.baselines = {"strongest": {k: eb.label(*v) for k, v in best.items()},
                          "last_point": eb.summary(done, keys[0][-1]),
@@ -559,6 +568,7 @@ def run(
                 [done["pclf", (kind, facts, m, k)]["accuracy"][cond] for k in row] for row in keys]
     results.timing["simulate protocol"] = {"wall": data_seconds}
     results.timing["jobs"] = jobs
+    results.timing["backend"] = backend
     results.seconds = time.perf_counter() - start
     results.timing["total experiment wall"] = results.seconds
     results.timing["total experiment cpu"] = cpu_seconds() - cpu_start
@@ -583,9 +593,9 @@ _FUNCS: dict[str, Callable[..., dict[str, Any]]] = {
 }
 
 
-def _execute(ctx: Context, tasks: list[tuple[str, tuple]], jobs: int, progress: bool
-             ) -> dict[tuple[str, tuple], dict[str, Any]]:
-    return run_tasks(tasks, _FUNCS, jobs, progress, _init_worker, ctx, _failed)
+def _execute(ctx: Context, tasks: list[tuple[str, tuple]], jobs: int, progress: bool,
+             backend: str) -> dict[tuple[str, tuple], dict[str, Any]]:
+    return run_tasks(tasks, _FUNCS, jobs, progress, _init_worker, ctx, _failed, backend)
 
 
 def _failed(kind: str, args: tuple, err: Exception) -> dict[str, Any]:

@@ -8,6 +8,7 @@ Handled here:
   evaluated over the whole domain leave the positives as the recursive pass's lookup
   (`learn --time-limit 20` on bench.limits' dag300 failed with a join-limit error);
 - memory: the non-linear closure of a 1,000-node chain (once 4.7 GB) stays under 200 MB;
+  a clause's coverage table is cut to its distinct bindings past 1M rows (the same cover);
   a learned clause whose whole model is 16 million rows (`q(A,B,C,D) :- e(A,B),
   e(C,D)` over 4,000 edges took 6 GB, then a MemoryError) is judged top-down from the
   examples past `fixpoint.MODEL_LIMIT` rows; `evaluate(max_rows=N)` is the Datalog
@@ -31,6 +32,7 @@ import numpy as np
 import pytest
 
 from foilkit import FOIL, DatalogError, FactBase, FoilkitError, Task, evaluate
+from foilkit.facts.bindings import Lit
 from foilkit.learning import fixpoint
 from foilkit.learning import foil as foil_module
 from foilkit.learning.theory import Theory
@@ -178,6 +180,28 @@ def test_the_non_linear_closure_of_a_1000_node_chain_stays_small():
         tracemalloc.stop()
     assert got.count("tc", 2) == 499_500
     assert peak < 200 << 20, f"peak {peak >> 20} MB"
+
+
+@pytest.mark.parametrize("body", [
+    [Lit("edge", (0, 2)), Lit("edge", (2, 3)), Lit("edge", (3, 4)), Lit("edge", (4, 1))],
+    [Lit("edge", (0, 2)), Lit("edge", (2, 3)), Lit("edge", (3, 1), negated=True),
+     Lit("edge", (3, 4)), Lit("edge", (4, 1))],
+    [Lit("edge", (0, 2)), Lit("edge", (3, 2)), Lit("edge", (3, 1))],
+], ids=["chain", "negation", "fork"])
+def test_coverage_cut_to_distinct_bindings_is_the_same(monkeypatch, body):
+    """A coverage table over `bindings._DISTINCT_ROWS` rows keeps one row per example and
+    value of the variables later literals read (dag300's long edge/2 chains: 2.0 -> 1.1
+    GB peak): cut at every step, each example is covered as before."""
+    from foilkit.facts import bindings
+    from foilkit.learning.problem import build_problem
+
+    task = dag_task(60, 0.1)
+    whole = build_problem(task, negatives="auto", max_negatives=2000, recursion=False, seed=0)
+    expected = bindings.body_covers(whole.store, whole.examples, body)
+    assert 0 < expected.sum() < len(expected)
+    monkeypatch.setattr(bindings, "_DISTINCT_ROWS", 0)
+    cut = build_problem(task, negatives="auto", max_negatives=2000, recursion=False, seed=0)
+    assert bindings.body_covers(cut.store, cut.examples, body).tolist() == expected.tolist()
 
 
 def test_top_down_past_the_model_limit_gives_the_same_answers(monkeypatch):

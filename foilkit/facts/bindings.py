@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import FoilkitError
-from .factbase import FactBase, unique_values
+from .factbase import FactBase, unique_rows, unique_values
 
 Key = tuple[str, int]
 COMPARE_OPS = ("=", "\\=", "<", "=<", ">", ">=")
@@ -488,6 +488,22 @@ def _digest(store: Store, tuples: np.ndarray) -> bytes:
     return digest
 
 
+# Rows of a coverage table past which it is cut to its distinct bindings of the variables
+# the later literals read. Without it a chain of joins counts every path: five edge/2
+# literals over a 300-node DAG's 40,000 examples took 1.9 GB (bench.limits' dag300).
+_DISTINCT_ROWS = 1 << 20
+
+
+def _distinct_bindings(table: Table, needed: list[int]) -> Table:
+    """One row per distinct (example, `needed` variables); the other columns become
+    placeholders (-1), as after an existence-only literal: no later literal reads them."""
+    rows = unique_rows(np.stack([table.origin, *(table.cols[v] for v in needed)], axis=1))
+    cols = [np.full(len(rows), -1, dtype=np.int64) for _ in range(table.width)]
+    for i, v in enumerate(needed):
+        cols[v] = rows[:, i + 1]
+    return Table(cols, rows[:, 0])
+
+
 def body_covers(store: Store, tuples: np.ndarray, body: Sequence[Lit]) -> np.ndarray:
     """Boolean per example tuple: does the clause body hold for it?"""
     tuples = np.ascontiguousarray(tuples, dtype=np.int64)
@@ -496,10 +512,14 @@ def body_covers(store: Store, tuples: np.ndarray, body: Sequence[Lit]) -> np.nda
     if known is not None:
         return known.copy()
     table = Table.start(tuples)
-    for lit, exists in zip(body, existence_only(body, table.width), strict=True):
+    for i, (lit, exists) in enumerate(zip(body, existence_only(body, table.width),
+                                          strict=True)):
         if not len(table):
             break
         table = extend(store, table, lit, exists)
+        if len(table) > _DISTINCT_ROWS:
+            later = {a for other in body[i + 1 :] for a in other.args}
+            table = _distinct_bindings(table, sorted(a for a in later if a < table.width))
     covered = covered_examples(table, len(tuples))
     kept = sum(v.size for v in store._covers.values())
     while store._covers and kept + covered.size > _COVERS_KEPT:

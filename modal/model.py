@@ -62,7 +62,10 @@ class ModalModel(ModelFile, Estimator):
       whole state vector, the paper's choice, which the reproduction uses:
       stepwise selection by Mallows' Cp keeps only the columns that matter,
       and on the protocol's 120 blocks it finds Table 1, see
-      bench/results/reproduce.md), "properties" (every object's non-pose
+      bench/results/reproduce.md; the segmenter is told each row's episode,
+      a trajectory in which one row's next value is the next row's value, and
+      refuses functions that tell episodes apart by a static object's pose),
+      "properties" (every object's non-pose
       properties, e.g. the velocities: our shortcut, the default, for small
       data sets: on a few short blocks a static object's pose still tells
       blocks apart and the whole state fits per-block constants) or a list
@@ -187,7 +190,7 @@ class ModalModel(ModelFile, Estimator):
         else:
             X = as_state_matrix(X, "X", self.n_features_in_)
         self._check_facts(FactPatterns(row_facts))
-        self._segmenter.partial_fit(X[:, self.feature_columns_], target)
+        self._segmenter.partial_fit(X[:, self.feature_columns_], target, self._episodes(X, target))
         self._X.append(X)
         self._y.append(target)
         self._facts.extend(row_facts)
@@ -208,9 +211,24 @@ class ModalModel(ModelFile, Estimator):
         self.feature_columns_ = columns(self.features, layout, names, "features")
         self.lda_columns_ = columns(self.lda_features, layout, names, "lda_features")
         self._segmenter = self._new_segmenter()
+        self._episode_end = None
         self._X, self._y, self._facts = [], [], []
         self._trained = None
         self.classifier_ = None
+
+    def _episodes(self, X: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """Each row's training episode, for the segmenter: a row whose target value is
+        the row before's next value continues that row's trajectory (the first row
+        of a call continues the last of the call before)."""
+        last = getattr(self, "_episode_end", None)
+        if not target.size:
+            return np.zeros(0, dtype=np.int64)
+        current = X[:, self.target_column_]
+        before = np.concatenate([[np.nan if last is None else last[1]], target[:-1]])
+        start = int(last[0]) + 1 if last is not None else 0
+        labels = start - 1 + np.cumsum(current != before)
+        self._episode_end = (int(labels[-1]), float(target[-1]))
+        return labels
 
     def _new_segmenter(self) -> Segmenter:
         obj = self.focus
@@ -235,7 +253,10 @@ class ModalModel(ModelFile, Estimator):
                 "further; fit a new model"
             )
         X, y, facts = rows
-        segmenter = self._new_segmenter().fit(X[:, self.feature_columns_], y)
+        self._episode_end = None
+        segmenter = self._new_segmenter().fit(
+            X[:, self.feature_columns_], y, self._episodes(X, y)
+        )
         same = len(segmenter.modes_) == len(self.modes_) and all(
             a.columns_ == b.columns_ and np.array_equal(a.coef_, b.coef_)
             and a.intercept_ == b.intercept_

@@ -6,11 +6,20 @@ fits enough of them within the accuracy threshold. Three ways, as in the
 paper's system: the constant-y shortcut, the original's robust subset search
 (reweighted stepwise regression from random seeds), and RANSAC as in the
 later thesis version.
+
+A function found here, or shared by a merge, must also predict the examples
+of training episodes (`groups`) it was not fitted on (`held_out_cover`).
+Within an episode a static object's coordinates are constant, so where a
+function's rows come from a few episodes those columns act as per-episode
+offsets: noise-free rows make the offsets look significant to Mallows' Cp,
+and one function then fits rows of different modes exactly, mode by episode.
+Such a function fails on the episode it was not fitted on.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,6 +54,8 @@ class SearchSettings:
     ransac_sample: int = 6
     ransac_min_sample: int = 3
     ransac_max_iter: int = 1000
+    group_folds: int = 5
+    held_out_share: float = 0.9
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,9 +77,20 @@ class SearchOutcome:
 
 
 def search_new_mode(
-    X: np.ndarray, y: np.ndarray, rng: np.random.Generator, s: SearchSettings
+    X: np.ndarray,
+    y: np.ndarray,
+    rng: np.random.Generator,
+    s: SearchSettings,
+    groups: np.ndarray | None = None,
 ) -> SearchOutcome:
-    """Look for one linear function fitting at least `s.min_size` rows of (X, y)."""
+    """Look for one linear function fitting at least `s.min_size` rows of (X, y).
+
+    With `groups` (an episode label per row) the function must also fit
+    `s.held_out_share` of its rows out of fold (`held_out_cover`); RANSAC
+    looks on past a candidate that does not. (Not all of them: two bounces of
+    one episode may be all that shows a slope, which the other episodes'
+    rows, a ball at rest, then cannot predict.)
+    """
     n, d = X.shape
     values, counts = np.unique(y, return_counts=True)
     top = int(np.argmax(counts))
@@ -77,18 +99,47 @@ def search_new_mode(
         rows = np.flatnonzero(y == values[top])
         fit = StepwiseFit(np.zeros(d), float(values[top]), (), 0.0, 2.0 - rows.size)
         return SearchOutcome(Candidate(rows, fit), potential)
+
+    def accept(rows: np.ndarray) -> Candidate | None:
+        fit = fit_stepwise(X[rows], y[rows], None, s.sigma2)
+        covered = np.flatnonzero(np.abs(y - fit.predict(X)) < s.threshold)
+        if covered.size < s.min_size:
+            return None
+        if groups is not None and fit.columns and held_out_cover(
+            X[covered], y[covered], groups[covered], s.threshold, s
+        ) < s.held_out_share * covered.size:
+            return None
+        return Candidate(covered, fit)
+
     if s.method == "ransac":
-        rows, found = ransac_subset(X, y, rng, s)
+        found, size = ransac_subset(X, y, rng, s, accept)
     else:
-        rows, found = linear_subset(X, y, rng, s)
-    potential = max(potential, found)
-    if rows is None:
-        return SearchOutcome(None, potential)
-    fit = fit_stepwise(X[rows], y[rows], None, s.sigma2)
-    covered = np.flatnonzero(np.abs(y - fit.predict(X)) < s.threshold)
-    if covered.size < s.min_size:
-        return SearchOutcome(None, max(potential, int(covered.size)))
-    return SearchOutcome(Candidate(covered, fit), potential)
+        rows, size = linear_subset(X, y, rng, s)
+        found = None if rows is None else accept(rows)
+    potential = max(potential, size)
+    return SearchOutcome(found, potential)
+
+
+def held_out_cover(
+    X: np.ndarray, y: np.ndarray, groups: np.ndarray, cover: float, s: SearchSettings
+) -> int:
+    """Rows one function fits within `cover` when fitted without their own episode.
+
+    The episodes are dealt round-robin (in order of their labels) to
+    `s.group_folds` folds; each fold is predicted by stepwise regression on
+    the others. With a single episode nothing is held out and every row counts.
+    """
+    labels, rank = np.unique(groups, return_inverse=True)
+    k = min(s.group_folds, labels.size)
+    if k < 2:
+        return int(y.size)
+    fold = rank % k
+    covered = 0
+    for f in range(k):
+        test = fold == f
+        fit = fit_stepwise(X[~test], y[~test], None, s.sigma2)
+        covered += int(np.count_nonzero(np.abs(y[test] - fit.predict(X[test])) < cover))
+    return covered
 
 
 def merge_target(
@@ -100,20 +151,28 @@ def merge_target(
     cover: float,
     s: SearchSettings,
     fraction: float,
+    groups: np.ndarray | None = None,
 ) -> tuple[int, StepwiseFit] | None:
     """The first existing mode that one function can share with the new mode's `rows`.
 
     For each mode in turn, stepwise regression over its members and `rows`
     together must fit, with |residual| < `cover`, at least the mode's size
-    plus `fraction` of the new rows. Returns (mode, shared function) or None.
+    plus `fraction` of the new rows; with `groups`, it must do so out of fold
+    as well (`held_out_cover`). Returns (mode, shared function) or None.
     """
     for mode in range(n_modes):
         members = np.flatnonzero(labels == mode)
         union = np.concatenate([members, rows])
         fit = fit_stepwise(X[union], y[union], None, s.sigma2)
         covered = np.count_nonzero(np.abs(y[union] - fit.predict(X[union])) < cover)
-        if covered >= members.size + fraction * rows.size:
-            return mode, fit
+        need = members.size + fraction * rows.size
+        if covered < need:
+            continue
+        if groups is not None and fit.columns and held_out_cover(
+            X[union], y[union], groups[union], cover, s
+        ) < need:
+            continue
+        return mode, fit
     return None
 
 
@@ -182,8 +241,12 @@ def cross_validated_mae(
 
 
 def ransac_subset(
-    X: np.ndarray, y: np.ndarray, rng: np.random.Generator, s: SearchSettings
-) -> tuple[np.ndarray | None, int]:
+    X: np.ndarray,
+    y: np.ndarray,
+    rng: np.random.Generator,
+    s: SearchSettings,
+    accept: Callable[[np.ndarray], Candidate | None],
+) -> tuple[Candidate | None, int]:
     """RANSAC with stepwise regression on small random samples.
 
     Samples have `ransac_sample` rows (the thesis: 6), or, when
@@ -191,8 +254,12 @@ def ransac_subset(
     in turn: a mode of one or two columns is then caught by samples of 3 or 4
     rows, which are pure far more often among many outliers. The number of
     draws adapts to the best inlier fraction seen (capped at
-    `ransac_max_iter`); the first inlier set of `min_size` rows ends the
-    search. Draws are fitted and scored in vectorised batches, in draw order.
+    `ransac_max_iter`); the first inlier set of `min_size` rows that
+    `accept` turns into a candidate ends the search (one it refuses, a
+    mixture of episodes, does not). Draws are fitted and scored in vectorised
+    batches, in draw order. Returns the candidate (or None) and the size of
+    the largest inlier set seen short of `min_size` (a refused one sets how
+    much more noise to wait for no more than a failed draw does).
     """
     n = X.shape[0]
     k = min(s.ransac_sample, n)
@@ -213,9 +280,13 @@ def ransac_subset(
                 # In draw order, as the one-at-a-time loop would see them.
                 if counts[b] <= best.size:
                     continue
-                best = np.flatnonzero(fits[:, b])
-                if best.size >= s.min_size:
-                    return best, int(best.size)
+                inliers = np.flatnonzero(fits[:, b])
+                if inliers.size < s.min_size:
+                    best = inliers
+                    continue
+                found = accept(inliers)
+                if found is not None:
+                    return found, int(found.rows.size)
         draws = min(draws, max(done, ransac_draws(max(best.size, k), k, n, s.ransac_max_iter)))
     return None, int(best.size)
 

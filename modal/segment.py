@@ -63,12 +63,18 @@ class Segmenter(Estimator):
     - `prefer_larger`: among tied modes with as many coefficients, the one
       with more members wins (True); False keeps the original's order (the
       older mode). With True a mode that only duplicates part of a general
-      one loses its members to it and is removed; with False it survives.
+      one loses its members to it and is removed; with False it keeps them.
+    - `remove_subsumed`: a mode is removed when fewer than `min_mode_size` of
+      its members are fitted by no other mode as well (True); False removes
+      only modes with fewer members, as the original, where a constant mode
+      keeps the tied rows of a more general one for good.
     - `seed`: the random stream of the mode search.
     - `feature_names`, `target_name`: for printing modes.
     - `progress`: a tqdm bar for calls of 5,000 rows or more (only on a terminal).
 
-    Where this differs from the original: a new or merged mode is judged by
+    Where this differs from the original: subsumed modes are removed (see
+    `remove_subsumed`); with `groups` a new or merged mode's function must
+    predict episodes it was not fitted on; a new or merged mode is judged by
     the rows it fits within both the threshold and the radius where it
     out-bids the noise mode (6.3e-5 with the defaults), since only those will
     join it (otherwise the same mode is found again after every example);
@@ -104,6 +110,7 @@ class Segmenter(Estimator):
         merge_fraction: float = 0.9,
         tie_tolerance: float = 1e-3,
         prefer_larger: bool = True,
+        remove_subsumed: bool = True,
         seed: int = 0,
         feature_names: Sequence[str] | None = None,
         target_name: str = "y",
@@ -124,6 +131,7 @@ class Segmenter(Estimator):
         self.merge_fraction = merge_fraction
         self.tie_tolerance = tie_tolerance
         self.prefer_larger = prefer_larger
+        self.remove_subsumed = remove_subsumed
         self.seed = seed
         self.feature_names = feature_names
         self.target_name = target_name
@@ -131,18 +139,24 @@ class Segmenter(Estimator):
 
     # ----------------------------------------------------------------- API
 
-    def fit(self, X: object, y: object) -> Segmenter:
+    def fit(self, X: object, y: object, groups: object = None) -> Segmenter:
         """Learn from scratch by feeding the rows of (X, y) one at a time, in order.
 
         Identical to `partial_fit` on a fresh estimator, row by row or in any
         chunks: the online algorithm is the batch algorithm.
         """
         self._reset()
-        return self.partial_fit(X, y)
+        return self.partial_fit(X, y, groups)
 
-    def partial_fit(self, X: object, y: object) -> Segmenter:
+    def partial_fit(self, X: object, y: object, groups: object = None) -> Segmenter:
         """Add one or more examples (one row, or a 2-D block and a 1-D y) and run EM
-        after each, as the paper trains."""
+        after each, as the paper trains.
+
+        `groups` labels each row's training episode (integers; rows of one
+        episode share a label): a new or merged mode's function must then fit
+        rows of episodes it was not fitted on (`modal.modesearch.held_out_cover`).
+        Without it every row is an episode of its own.
+        """
         X, y = check_data(X, y)
         if not hasattr(self, "_n"):
             self._reset()
@@ -150,6 +164,7 @@ class Segmenter(Estimator):
             self._start(X.shape[1])
         else:
             check_rows(X, self._d)
+        groups = self._check_groups(groups, X.shape[0])
         self._reserve(X.shape[0])
         bar = None
         if self.progress and X.shape[0] >= 5000:
@@ -157,7 +172,7 @@ class Segmenter(Estimator):
 
             bar = tqdm(total=X.shape[0], desc="segment", unit="ex", disable=None, leave=False)
         for i in range(X.shape[0]):
-            self._learn(X[i], float(y[i]))
+            self._learn(X[i], float(y[i]), int(groups[i]))
             if bar is not None and i % 1000 == 999:
                 bar.update(1000)
         if bar is not None:
@@ -274,6 +289,7 @@ class Segmenter(Estimator):
         self._snapshot: tuple[Mode, ...] | None = None
         self._fresh: set[int] = set()
         self._stale: list[int] = []
+        self._recheck = False
         sigma = math.sqrt(self.sigma2)
         self._ll_top = math.log1p(-self.epsilon) - math.log(sigma * math.sqrt(2.0 * math.pi))
         self._ll_noise = math.log(self.noise_probability)
@@ -308,6 +324,7 @@ class Segmenter(Estimator):
         cap, mcap = 1024, 8
         self._X = np.empty((cap, d))
         self._y = np.empty(cap)
+        self._groups = np.empty(cap, dtype=np.int64)
         self._labels = np.full(cap, NOISE, dtype=np.intp)
         self._R = np.empty((cap, mcap))
         self._coef = np.zeros((d, mcap))
@@ -336,6 +353,20 @@ class Segmenter(Estimator):
         self._check_fitted()
         return check_rows(X, self._d)
 
+    def _check_groups(self, groups: object, n: int) -> np.ndarray:
+        if groups is None:
+            # Labels below every given one, one per row, never shared.
+            return -1 - np.arange(self._n, self._n + n, dtype=np.int64)
+        try:
+            groups = np.asarray(groups, dtype=np.int64).reshape(-1)
+        except (TypeError, ValueError) as err:
+            raise ModalError(f"groups must be integers, one per row: {err}") from None
+        if groups.shape != (n,):
+            raise ModalError(f"groups has {groups.size} labels but X has {n} rows")
+        if (groups < 0).any():
+            raise ModalError("groups must be non-negative integers")
+        return groups
+
     def _names(self) -> tuple[str, ...]:
         if self.feature_names is not None:
             return tuple(self.feature_names)
@@ -348,6 +379,7 @@ class Segmenter(Estimator):
         cap = max(need, 2 * self._X.shape[0])
         self._X = _grow(self._X, cap)
         self._y = _grow(self._y, cap)
+        self._groups = _grow(self._groups, cap)
         self._R = _grow(self._R, cap)
         labels = np.full(cap, NOISE, dtype=np.intp)
         labels[: self._n] = self._labels[: self._n]
@@ -355,10 +387,11 @@ class Segmenter(Estimator):
 
     # ------------------------------------------------------------------ EM
 
-    def _learn(self, x: np.ndarray, y: float) -> None:
+    def _learn(self, x: np.ndarray, y: float, group: int) -> None:
         i = self._n
         self._X[i] = x
         self._y[i] = y
+        self._groups[i] = group
         self._labels[i] = NOISE
         self._n += 1
         self._n_noise += 1
@@ -473,12 +506,18 @@ class Segmenter(Estimator):
         self._ncoef[mode] = len(fit.columns)
         self._columns[mode] = fit.columns
         self._fresh.add(mode)
+        self._recheck = True
 
     def _remove_small_modes(self) -> bool:
         m = self._m
         keep = self._counts[:m] >= self.min_mode_size
         if keep.all():
-            return False
+            subsumed = self._subsumed() if self._recheck and self.remove_subsumed else None
+            self._recheck = False
+            if subsumed is None:
+                return False
+            keep[subsumed] = False
+        self._recheck = True
         index = np.full(m + 1, NOISE, dtype=np.intp)  # index[-1] maps noise to noise
         index[np.flatnonzero(keep)] = np.arange(int(keep.sum()))
         labels = self._labels[: self._n]
@@ -500,12 +539,41 @@ class Segmenter(Estimator):
         self._stale.extend(orphans.tolist())
         return True
 
+    def _subsumed(self) -> int | None:
+        """A mode that keeps fewer than `min_mode_size` rows no other mode fits as well.
+
+        The paper removes modes that fall below the threshold, "if the
+        examples in a mode are subsumed by a more general mode". With ties
+        going to fewer coefficients they never fall: the constant mode of one
+        rolling block (vx' = 0.12) keeps its rows from vx' = vx, which fits
+        them as well. So a mode is judged by the members only it fits; of
+        several so judged, the one with fewest such rows goes (one at a time:
+        two copies of one function each fit nothing alone). Checked when a
+        function changed or a mode went, since otherwise it only gains rows.
+        """
+        m, n = self._m, self._n
+        if m < 2:
+            return None
+        labels = self._labels[:n]
+        member = labels >= 0
+        rows = np.flatnonzero(member)
+        own = labels[rows]
+        ll = -self._R[rows, :m] ** 2 * self._inv2s2
+        mine = ll[np.arange(rows.size), own]
+        ll[np.arange(rows.size), own] = -np.inf
+        shared = ll.max(axis=1) >= np.maximum(mine - self._ll_tie, self._ll_noise - self._ll_top)
+        alone = np.bincount(own[~shared], minlength=m)
+        worst = int(np.argmin(alone))
+        return worst if alone[worst] < self.min_mode_size else None
+
     def _new_mode(self) -> bool:
         """Search the noise for a new mode; merge it into an old one or add it."""
         if self._n_noise < self._check_after:
             return False
         noise = np.flatnonzero(self._labels[: self._n] == NOISE)
-        found = search_new_mode(self._X[noise], self._y[noise], self._rng, self._settings)
+        found = search_new_mode(
+            self._X[noise], self._y[noise], self._rng, self._settings, self._groups[noise]
+        )
         size = found.potential
         if found.candidate is not None:
             rows = noise[found.candidate.rows]
@@ -520,7 +588,7 @@ class Segmenter(Estimator):
         n = self._n
         merge = merge_target(
             self._X[:n], self._y[:n], self._labels[:n], self._m, rows, self._cover,
-            self._settings, self.merge_fraction,
+            self._settings, self.merge_fraction, self._groups[:n],
         )  # fmt: skip
         if merge is None:
             self._add_mode(fit)

@@ -269,3 +269,15 @@ def test_bad_update_parameter():
     with pytest.raises(ModalError, match="update must be one of"):
         ModalModel("ball.v", update="sometimes").fit(*bouncing(100)[:2], facts=bouncing(100)[2],
                                                       feature_names=NAMES)
+
+
+def test_a_trajectory_is_one_episode_for_the_segmenter():
+    # v' of one row is v of the next while the trajectory goes on; a jump starts
+    # a new episode, also across partial_fit calls.
+    v = np.array([0.5, 0.4, 0.3, 0.9, 0.8, 0.7])
+    y = np.array([0.4, 0.3, 0.2, 0.8, 0.7, 0.6])
+    X = np.column_stack([np.zeros(6), v])
+    model = ModalModel("ball.v", min_mode_size=2)
+    model.fit(X[:2], y[:2], facts=[AIR] * 2, feature_names=NAMES)
+    model.partial_fit(X[2:], y[2:], facts=[AIR] * 4)
+    assert model._segmenter._groups[:6].tolist() == [0, 0, 0, 1, 1, 1]

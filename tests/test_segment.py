@@ -301,19 +301,67 @@ def test_ties_of_equal_size_functions_go_to_the_larger_or_older_mode(prefer_larg
 
 
 @pytest.mark.parametrize("prefer_larger", [True, False])
-def test_a_mode_subsumed_by_a_larger_one_is_removed(prefer_larger):
+@pytest.mark.parametrize("remove_subsumed", [True, False])
+def test_a_mode_subsumed_by_a_larger_one_is_removed(prefer_larger, remove_subsumed):
     rng = np.random.default_rng(14)
     X = rng.uniform(-1, 1, size=(410, 3))
     X[:50, 1] = 2.0 * X[:50, 0]  # these rows fit y = 2*x0 and y = x1 alike
     y = np.concatenate([2.0 * X[:50, 0], X[50:350, 1], 0.5 - X[350:, 2]])
     # merge_fraction 2 turns merging off, which would otherwise fold the
     # first mode into the second before removal is needed.
-    seg = Segmenter(prefer_larger=prefer_larger, merge_fraction=2.0).fit(X, y)
+    seg = Segmenter(
+        prefer_larger=prefer_larger, remove_subsumed=remove_subsumed, merge_fraction=2.0
+    ).fit(X, y)
     sizes = sorted(m.members_.size for m in seg.modes_)
-    if prefer_larger:
-        # The third mode's arrival re-runs the E step over all rows: the 50
-        # rows go to the larger y = x1, and y = 2*x0, left empty, is removed.
+    if prefer_larger or remove_subsumed:
+        # With prefer_larger the third mode's arrival re-runs the E step over all
+        # rows: the 50 rows go to the larger y = x1, and y = 2*x0, left empty, is
+        # removed. Without it y = 2*x0 keeps them, but y = x1 fits all of them as
+        # well: subsumed, it is removed and they go to y = x1.
         assert sizes == [60, 350]
         assert np.all(seg.labels_ >= 0)
     else:
         assert sizes == [50, 60, 300]
+
+
+def test_a_function_that_tells_episodes_apart_by_their_constant_columns_is_refused():
+    # Three episodes of y = v, the first two offset by 0.01 (two modes), with
+    # two columns constant within each episode, as a static object's pose is.
+    rng = np.random.default_rng(3)
+    v = rng.uniform(-1, 1, size=300)
+    static = np.repeat([[0.3, 0.2], [0.7, 0.1], [0.5, 0.6]], 100, axis=0)
+    X = np.column_stack([v, static])
+    y = v + np.where(np.arange(300) < 200, 0.01, 0.0)
+    names = {"feature_names": ["v", "s", "t"], "target_name": "y"}
+    # Without episodes the constant columns act as per-episode offsets: one
+    # mode fits both functions exactly.
+    (mixed,) = Segmenter(**names).fit(X, y).modes_
+    assert {1, 2} <= set(mixed.columns_)
+    seg = Segmenter(**names).fit(X, y, np.repeat([0, 1, 2], 100))
+    assert sorted((m.equation(tol=1e-12), m.members_.size) for m in seg.modes_) == [
+        ("y = v", 100), ("y = v + 0.01", 200)
+    ]
+
+
+def test_groups_must_label_every_row():
+    seg = Segmenter()
+    with pytest.raises(ModalError, match="groups has 2 labels but X has 3 rows"):
+        seg.fit(np.zeros((3, 2)), np.zeros(3), [0, 1])
+    with pytest.raises(ModalError, match="non-negative"):
+        seg.fit(np.zeros((3, 2)), np.zeros(3), [0, -1, 2])
+
+
+@pytest.mark.parametrize("remove_subsumed", [True, False])
+def test_a_constant_mode_a_general_one_fits_as_well_is_removed(remove_subsumed):
+    # A ball rolling at one speed (y = x = 0.3) gives a constant mode first;
+    # y = x, found later, fits its rows as well, but ties go to the constant.
+    rng = np.random.default_rng(5)
+    x = np.concatenate([np.full(100, 0.3), rng.uniform(-1, 1, 300)])
+    X = np.column_stack([x, rng.uniform(-1, 1, 400)])
+    # merge_fraction 2 turns merging off, which would fold the two together.
+    seg = Segmenter(remove_subsumed=remove_subsumed, merge_fraction=2.0).fit(X, x.copy())
+    found = sorted((m.equation(tol=1e-12), m.members_.size) for m in seg.modes_)
+    if remove_subsumed:
+        assert found == [("y = x0", 400)]
+    else:
+        assert found == [("y = 0.3", 100), ("y = x0", 300)]

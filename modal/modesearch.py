@@ -82,10 +82,12 @@ def search_new_mode(
     rng: np.random.Generator,
     s: SearchSettings,
     groups: np.ndarray | None = None,
+    static: np.ndarray | None = None,
 ) -> SearchOutcome:
     """Look for one linear function fitting at least `s.min_size` rows of (X, y).
 
-    With `groups` (an episode label per row) the function must also fit
+    With `groups` (an episode label per row) a function that uses a `static`
+    column (one that never changed within an episode) must also fit
     `s.held_out_share` of its rows out of fold (`held_out_cover`); RANSAC
     looks on past a candidate that does not. (Not all of them: two bounces of
     one episode may be all that shows a slope, which the other episodes'
@@ -105,8 +107,8 @@ def search_new_mode(
         covered = np.flatnonzero(np.abs(y - fit.predict(X)) < s.threshold)
         if covered.size < s.min_size:
             return None
-        if groups is not None and fit.columns and held_out_cover(
-            X[covered], y[covered], groups[covered], s.threshold, s
+        if _episodic(fit, groups, static) and held_out_cover(
+            X[covered], y[covered], groups[covered], fit.columns, s.threshold, s
         ) < s.held_out_share * covered.size:
             return None
         return Candidate(covered, fit)
@@ -120,25 +122,42 @@ def search_new_mode(
     return SearchOutcome(found, potential)
 
 
+def _episodic(fit: StepwiseFit, groups: np.ndarray | None, static: np.ndarray | None) -> bool:
+    """Whether `fit` uses a column that may only tell episodes apart (None: any may)."""
+    if groups is None or not fit.columns:
+        return False
+    return static is None or bool(static[list(fit.columns)].any())
+
+
 def held_out_cover(
-    X: np.ndarray, y: np.ndarray, groups: np.ndarray, cover: float, s: SearchSettings
+    X: np.ndarray,
+    y: np.ndarray,
+    groups: np.ndarray,
+    columns: tuple[int, ...],
+    cover: float,
+    s: SearchSettings,
 ) -> int:
-    """Rows one function fits within `cover` when fitted without their own episode.
+    """Rows a function of `columns` fits within `cover` when fitted without their episode.
 
     The episodes are dealt round-robin (in order of their labels) to
-    `s.group_folds` folds; each fold is predicted by stepwise regression on
-    the others. With a single episode nothing is held out and every row counts.
+    `s.group_folds` folds; each fold is predicted by least squares on the
+    same columns over the others. The columns stay those chosen on all the
+    rows: a fold of two bounces cannot choose between vx and vy, but it can
+    say whether vy's slope holds for the episodes left out, and an offset
+    that tells episodes apart holds for none. With a single episode nothing
+    is held out and every row counts.
     """
     labels, rank = np.unique(groups, return_inverse=True)
     k = min(s.group_folds, labels.size)
     if k < 2:
         return int(y.size)
+    A = np.column_stack([X[:, list(columns)], np.ones(y.size)])
     fold = rank % k
     covered = 0
     for f in range(k):
         test = fold == f
-        fit = fit_stepwise(X[~test], y[~test], None, s.sigma2)
-        covered += int(np.count_nonzero(np.abs(y[test] - fit.predict(X[test])) < cover))
+        coef = np.linalg.lstsq(A[~test], y[~test], rcond=None)[0]
+        covered += int(np.count_nonzero(np.abs(y[test] - A[test] @ coef) < cover))
     return covered
 
 
@@ -152,13 +171,15 @@ def merge_target(
     s: SearchSettings,
     fraction: float,
     groups: np.ndarray | None = None,
+    static: np.ndarray | None = None,
 ) -> tuple[int, StepwiseFit] | None:
     """The first existing mode that one function can share with the new mode's `rows`.
 
     For each mode in turn, stepwise regression over its members and `rows`
     together must fit, with |residual| < `cover`, at least the mode's size
-    plus `fraction` of the new rows; with `groups`, it must do so out of fold
-    as well (`held_out_cover`). Returns (mode, shared function) or None.
+    plus `fraction` of the new rows; with `groups`, a function of a `static`
+    column must do so out of fold as well (`held_out_cover`). Returns (mode,
+    shared function) or None.
     """
     for mode in range(n_modes):
         members = np.flatnonzero(labels == mode)
@@ -168,8 +189,8 @@ def merge_target(
         need = members.size + fraction * rows.size
         if covered < need:
             continue
-        if groups is not None and fit.columns and held_out_cover(
-            X[union], y[union], groups[union], cover, s
+        if _episodic(fit, groups, static) and held_out_cover(
+            X[union], y[union], groups[union], fit.columns, cover, s
         ) < need:
             continue
         return mode, fit

@@ -73,8 +73,8 @@ class Segmenter(Estimator):
     - `progress`: a tqdm bar for calls of 5,000 rows or more (only on a terminal).
 
     Where this differs from the original: subsumed modes are removed (see
-    `remove_subsumed`); with `groups` a new or merged mode's function must
-    predict episodes it was not fitted on; a new or merged mode is judged by
+    `remove_subsumed`); with `groups` a new or merged mode's function of a
+    static column must predict episodes it was not fitted on; a new or merged mode is judged by
     the rows it fits within both the threshold and the radius where it
     out-bids the noise mode (6.3e-5 with the defaults), since only those will
     join it (otherwise the same mode is found again after every example);
@@ -153,9 +153,11 @@ class Segmenter(Estimator):
         after each, as the paper trains.
 
         `groups` labels each row's training episode (integers; rows of one
-        episode share a label): a new or merged mode's function must then fit
-        rows of episodes it was not fitted on (`modal.modesearch.held_out_cover`).
-        Without it every row is an episode of its own.
+        episode share a label): a new or merged mode's function that uses a
+        column which never changed within an episode (a static object's pose)
+        must then fit rows of episodes it was not fitted on
+        (`modal.modesearch.held_out_cover`). Without it every row is an
+        episode of its own.
         """
         X, y = check_data(X, y)
         if not hasattr(self, "_n"):
@@ -325,6 +327,9 @@ class Segmenter(Estimator):
         self._X = np.empty((cap, d))
         self._y = np.empty(cap)
         self._groups = np.empty(cap, dtype=np.int64)
+        # Columns that changed between two rows of one episode: a function of
+        # only these cannot be a per-episode offset.
+        self._dynamic = np.zeros(d, dtype=bool)
         self._labels = np.full(cap, NOISE, dtype=np.intp)
         self._R = np.empty((cap, mcap))
         self._coef = np.zeros((d, mcap))
@@ -392,6 +397,8 @@ class Segmenter(Estimator):
         self._X[i] = x
         self._y[i] = y
         self._groups[i] = group
+        if i and self._groups[i - 1] == group:
+            self._dynamic |= x != self._X[i - 1]
         self._labels[i] = NOISE
         self._n += 1
         self._n_noise += 1
@@ -572,7 +579,8 @@ class Segmenter(Estimator):
             return False
         noise = np.flatnonzero(self._labels[: self._n] == NOISE)
         found = search_new_mode(
-            self._X[noise], self._y[noise], self._rng, self._settings, self._groups[noise]
+            self._X[noise], self._y[noise], self._rng, self._settings, self._groups[noise],
+            ~self._dynamic,
         )
         size = found.potential
         if found.candidate is not None:
@@ -588,7 +596,7 @@ class Segmenter(Estimator):
         n = self._n
         merge = merge_target(
             self._X[:n], self._y[:n], self._labels[:n], self._m, rows, self._cover,
-            self._settings, self.merge_fraction, self._groups[:n],
+            self._settings, self.merge_fraction, self._groups[:n], ~self._dynamic,
         )  # fmt: skip
         if merge is None:
             self._add_mode(fit)

@@ -10,23 +10,41 @@ the most positives (then the shortest), or None.
 Learning from failures: a clause that keeps no positive example is dropped
 with all its specialisations (each would cover a subset of nothing), and so
 is a clause whose bindings another clause of the beam already has (its
-specialisations are the other's). Two clauses that keep the same examples
-with different bindings both stay: a literal such as `piece(A,C)` keeps every
-example but brings the piece that a later `coord1(C,D)` needs. The
-encoding-length stop holds as in greedy growing: no clause longer in bits
-than listing the positives it covers, so noise stays uncovered.
+specialisations are the other's). Clauses that keep the same examples with
+other bindings are not the same: a literal such as `piece(A,C)` keeps every
+example but brings the piece that a later `coord1(C,D)` needs. The beam holds
+`width` sets of kept examples and up to `VARIANTS` clauses for each, so that
+such variants do not crowd out other sets. The encoding-length stop holds as
+in greedy growing: no clause longer in bits than listing the positives it
+covers, so noise stays uncovered.
 """
 
 from __future__ import annotations
 
 import hashlib
+from typing import NamedTuple
 
 import numpy as np
 
+from ..facts.bindings import covered_examples
 from . import mdl
 from .gain import info
 from .grow import Clause, Grower
 from .scoring import score_candidates
+
+#: Clauses the beam keeps per set of kept examples. One lost zendo2's rule (its
+#: `piece(A,C)` keeps the examples of the clause before it); with no bound the
+#: variants crowded the beam: two of Popper's noisy tasks ran past 120 s.
+VARIANTS = 3
+
+
+class _Child(NamedTuple):
+    value: float
+    length: int  # minus the body's length: shorter sorts first among equals
+    clause: Clause
+    kept_pos: int
+    kept_neg: int
+    examples: bytes  # the kept examples, packed
 
 
 def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> Clause | None:
@@ -40,7 +58,8 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
     beam = [start]
     best: tuple | None = None
     for _ in range(depth):
-        children: dict[bytes, tuple] = {}
+        children: dict[bytes, _Child] = {}
+        variants: dict[bytes, int] = {}
         for clause in beam:
             if learner.out_of_time():
                 break
@@ -56,7 +75,7 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
                 info(s.kept_pos, s.kept_neg))) if s.kept_pos else -1.0, s.rank), reverse=True)
             taken = 0
             for s in ranked:
-                if taken >= width or not s.kept_pos:
+                if taken >= width * VARIANTS or not s.kept_pos:
                     break
                 if s.extensions > learner.max_tuples:
                     continue
@@ -69,19 +88,31 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
                 key = _bindings_key(child.table)
                 if key in children:
                     continue
+                kept = np.packbits(covered_examples(child.table, total)).tobytes()
+                if variants.get(kept, 0) >= VARIANTS:
+                    continue
+                variants[kept] = variants.get(kept, 0) + 1
                 taken += 1
                 value = s.kept_pos * (base - float(info(s.kept_pos, s.kept_neg)))
-                children[key] = (value, -len(child.body), child, s.kept_pos, s.kept_neg)
+                children[key] = _Child(value, -len(child.body), child, s.kept_pos, s.kept_neg,
+                                       kept)
         if not children:
             break
-        for _value, _, child, kept_pos, kept_neg in children.values():
-            if kept_neg == 0:
-                candidate = (kept_pos, -len(child.body), -child.bits)
+        for c in children.values():
+            if c.kept_neg == 0:
+                candidate = (c.kept_pos, c.length, -c.clause.bits)
                 if best is None or candidate > best[0]:
-                    best = (candidate, child)
-        open_ = [c for c in children.values() if c[4] > 0]
-        open_.sort(key=lambda c: (c[0], c[1]), reverse=True)
-        beam = [c[2] for c in open_[:width]]
+                    best = (candidate, c.clause)
+        open_ = sorted((c for c in children.values() if c.kept_neg > 0),
+                       key=lambda c: (c.value, c.length), reverse=True)
+        in_beam: dict[bytes, int] = {}
+        beam = []
+        for c in open_:
+            n = in_beam.get(c.examples, 0)
+            if n >= VARIANTS or (not n and len(in_beam) >= width):
+                continue
+            in_beam[c.examples] = n + 1
+            beam.append(c.clause)
         if not beam:
             break
     return None if best is None else best[1]

@@ -55,6 +55,11 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
     p_start = int(is_pos.sum())
     base = float(info(p_start, total - p_start))
     start = grower.start_clause(active)
+
+    def value(s) -> float:
+        # FOIL's gain on examples, from the start of the clause; -1 for no positive left.
+        return s.kept_pos * (base - float(info(s.kept_pos, s.kept_neg))) if s.kept_pos else -1.0
+
     beam = [start]
     best: tuple | None = None
     for _ in range(depth):
@@ -71,8 +76,7 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
                 depths=clause.depths, max_depth=learner.max_depth,
             )
             bits = mdl.clause_bits([*clause.choices, n_candidates])
-            ranked = sorted(scored, key=lambda s: (s.kept_pos * (base - float(
-                info(s.kept_pos, s.kept_neg))) if s.kept_pos else -1.0, s.rank), reverse=True)
+            ranked = sorted(scored, key=lambda s: (value(s), s.rank), reverse=True)
             taken = 0
             for s in ranked:
                 if taken >= width * VARIANTS or not s.kept_pos:
@@ -93,9 +97,8 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
                     continue
                 variants[kept] = variants.get(kept, 0) + 1
                 taken += 1
-                value = s.kept_pos * (base - float(info(s.kept_pos, s.kept_neg)))
-                children[key] = _Child(value, -len(child.body), child, s.kept_pos, s.kept_neg,
-                                       kept)
+                children[key] = _Child(value(s), -len(child.body), child, s.kept_pos,
+                                       s.kept_neg, kept)
         if not children:
             break
         for c in children.values():
@@ -105,13 +108,14 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
                     best = (candidate, c.clause)
         open_ = sorted((c for c in children.values() if c.kept_neg > 0),
                        key=lambda c: (c.value, c.length), reverse=True)
-        in_beam: dict[bytes, int] = {}
+        # Children already hold at most VARIANTS clauses per set of kept examples.
+        sets: set[bytes] = set()
         beam = []
         for c in open_:
-            n = in_beam.get(c.examples, 0)
-            if n >= VARIANTS or (not n and len(in_beam) >= width):
-                continue
-            in_beam[c.examples] = n + 1
+            if c.examples not in sets:
+                if len(sets) >= width:
+                    continue
+                sets.add(c.examples)
             beam.append(c.clause)
         if not beam:
             break

@@ -61,12 +61,17 @@ def _here(tasks: list[Task], funcs: dict, initializer: Callable, context: Any,
     initializer(context, None)
     done = {}
     for kind, args in tasks:
-        try:
-            done[kind, args] = funcs[kind](*args)
-        except Exception as err:
-            done[kind, args] = failed(kind, args, err)
+        done[kind, args] = _run(funcs, failed, kind, args)
         bar.update()
     return done
+
+
+def _run(funcs: dict, failed: Callable, kind: str, args: tuple) -> dict[str, Any]:
+    """The task's result, or what `failed` makes of its error (in the process it ran in)."""
+    try:
+        return funcs[kind](*args)
+    except Exception as err:
+        return failed(kind, args, err)
 
 
 def _on_pool(tasks: list[Task], funcs: dict, jobs: int, initializer: Callable, context: Any,
@@ -143,10 +148,7 @@ class _Job:
         # searches, even at n_jobs=1) back to the cluster, where they ran beside the other
         # tasks and took 2 to 15 times their CPU; a task is one job, as in the pool.
         with joblib.parallel_config(backend="sequential"):
-            try:
-                return self.funcs[kind](*args)
-            except Exception as err:
-                return self.failed(kind, args, err)
+            return _run(self.funcs, self.failed, kind, args)
 
 
 def cpu_seconds() -> float:

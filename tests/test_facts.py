@@ -289,3 +289,10 @@ def test_intern_many_keeps_ints_floats_and_new_values_apart():
     assert table.values(again) == ["a", 1, "b", 7, "b"]
     assert table.intern_many(v for v in [1.0]).tolist() == [first[1]]
     assert table.intern_many([]).tolist() == []
+
+
+def test_intern_many_numbers_new_values_in_order_of_first_appearance():
+    table = SymbolTable()
+    table.intern("x")
+    assert table.intern_many(["b", "x", "a", "b", 5, "a", 5]).tolist() == [1, 0, 2, 1, 3, 2, 3]
+    assert table.values([1, 2, 3]) == ["b", "a", 5]

@@ -703,6 +703,72 @@ def test_plain_rules_are_read_without_importing_lark():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+@st.composite
+def _plain_goal(draw) -> str:
+    """A plain atom or comparison, as `foilkit datalog --query` takes one."""
+    lay = st.sampled_from(["", " ", "\n"])
+    if draw(st.booleans()):
+        args = draw(st.lists(_ARG, max_size=3))
+        name = draw(_NAMES)
+        goal = name + ("(" + ",".join(draw(lay) + x + draw(lay) for x in args) + ")" if args
+                       else draw(st.sampled_from(["", "()"])))
+    else:
+        goal = draw(_ARG) + draw(lay) + draw(_OPS) + draw(lay) + draw(_ARG)
+    return draw(lay) + goal + draw(lay)
+
+
+def _grammar_atom(text: str):
+    from foilkit.language import parser
+
+    return parser._Reader(text, None, "prolog").parse("atom")
+
+
+@settings(max_examples=300, deadline=None)
+@given(_plain_goal())
+def test_plain_atom_path_reads_what_the_grammar_reads(text):
+    from foilkit.language.fastrules import plain_atom
+
+    assert repr(plain_atom(text)) == repr(_grammar_atom(text))
+
+
+@settings(max_examples=300, deadline=None)
+@given(_plain_goal(), st.integers(0, 40), st.sampled_from(list("()[],.+-*/%'\"|;!:= aZ_0\\")))
+def test_plain_atom_path_never_disagrees_with_the_grammar(text, at, char):
+    from foilkit.language.fastrules import plain_atom
+
+    mutated = text[:at] + char + text[at:]
+    fast = plain_atom(mutated)
+    if fast is None:
+        return
+    assert repr(fast) == repr(_grammar_atom(mutated))
+
+
+@pytest.mark.parametrize("text", ["\\+ p(X)", "not q(X)", "p(X).", "p(X), q(X)", "p(f(X))",
+                                  "X is Y + 1", "p('a b')", "", "p(X"])
+def test_plain_atom_path_leaves_the_rest_to_the_grammar(text):
+    from foilkit.language.fastrules import plain_atom
+
+    assert plain_atom(text) is None
+
+
+def test_a_datalog_query_is_answered_without_importing_lark(tmp_path):
+    import subprocess
+    import sys
+
+    program = tmp_path / "p.pl"
+    program.write_text("edge(a,b).\nedge(b,c).\npath(X,Y) :- edge(X,Y).\n"
+                       "path(X,Y) :- edge(X,Z), path(Z,Y).\n")
+    code = (
+        "import sys\n"
+        "from foilkit.cli import main\n"
+        f"sys.argv = ['foilkit', 'datalog', {str(program)!r}, '--query', 'path(a, X)']\n"
+        "code = main()\n"
+        "assert code == 0 and 'lark' not in sys.modules, sorted(sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    assert out.stdout.split() == ["path(a,b).", "path(a,c)."]
+
+
 @pytest.mark.parametrize("text", [":-0", ":- 0", "p :- 1"])
 def test_a_number_as_a_goal_without_a_final_dot_is_a_parse_error(text):
     with pytest.raises(ParseError, match="is not a goal"):

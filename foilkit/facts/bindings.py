@@ -29,6 +29,7 @@ from __future__ import annotations
 import hashlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from itertools import chain
 
 import numpy as np
 
@@ -250,10 +251,10 @@ class Store:
 
     def intern(self, tuples: Iterable[Sequence], arity: int | None = None) -> np.ndarray:
         """Tuples of Python values as an (n, arity) id array."""
-        tuples = [tuple(t) for t in tuples]
+        tuples = tuples if isinstance(tuples, list) else list(tuples)
         if arity is None:
             arity = len(tuples[0]) if tuples else 0
-        flat = self.symbols.intern_many(v for t in tuples for v in t)
+        flat = self.symbols.intern_many(list(chain.from_iterable(tuples)))
         return flat.reshape(len(tuples), arity)
 
     def rows(self, key: Key) -> np.ndarray:

@@ -14,7 +14,8 @@ first use. Anything not stored is false.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Sequence
-from itertools import islice
+from itertools import compress, islice, repeat
+from operator import is_
 
 import numpy as np
 
@@ -115,14 +116,22 @@ class SymbolTable:
         ids = self._ids
         # Strings and ints are their own keys (a float or a bool is not: 1.0 and True
         # equal 1), so a list of them is looked up in one pass of C.
-        if set(map(type, values)) <= _OWN_KEYS:
+        own = set(map(type, values)) <= _OWN_KEYS
+        if own:
             out = list(map(ids.get, values))
         else:
             out = [ids.get(v) if v.__class__ in _OWN_KEYS else None for v in values]
-        if None in out:
-            for i, ident in enumerate(out):
-                if ident is None:
-                    out[i] = self.intern(values[i])
+        if None not in out:
+            return np.array(out, dtype=np.int64)
+        if own:
+            # Each new value is interned once, in order of first appearance (the ids one
+            # pass would give), and then the whole list is looked up again in C.
+            for value in dict.fromkeys(compress(values, map(is_, repeat(None), out))):
+                self.intern(value)
+            return np.array(list(map(ids.get, values)), dtype=np.int64)
+        for i, ident in enumerate(out):
+            if ident is None:
+                out[i] = self.intern(values[i])
         return np.array(out, dtype=np.int64)
 
     def intern_array(self, values: np.ndarray) -> np.ndarray:

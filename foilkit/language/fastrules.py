@@ -144,3 +144,22 @@ def plain_clause(text: str) -> Clause | None:
         return _Parser(_tokens(text)).clause()
     except _Miss:
         return None
+
+
+def plain_atom(text: str) -> Atom | None:
+    """The atom or comparison `text` holds if it is plain, else None: a query such as
+    `foilkit datalog --query 'path(a,X)'` is read without loading the grammar.
+
+        >>> str(plain_atom("path(a, X)")), str(plain_atom("X >= -2"))
+        ('path(a,X)', 'X >= -2')
+        >>> plain_atom("\\+ p(X)") is None
+        True
+    """
+    try:
+        parser = _Parser(_tokens(text))
+        if parser.peek() in (("punct", "\\+"), ("atom", "not")):
+            return None
+        atom = parser.literal().atom
+    except _Miss:
+        return None
+    return atom if parser.i == len(parser.tokens) else None

@@ -47,7 +47,7 @@ from typing import IO, TYPE_CHECKING
 
 from ..errors import ParseError
 from .fastfacts import DIALECTS, Dialect, FastPathMiss, block_clauses, load_block
-from .fastrules import plain_clause
+from .fastrules import plain_atom, plain_clause
 from .grammar import STARTS, BadToken, NotAGoal, build_parser, build_tree_parser, name_variables
 from .terms import Atom, Clause, Compound, Const, Directive, ListTerm, Literal, Program, Term
 
@@ -565,7 +565,8 @@ def parse_clause(text: str, *, filename: str | None = None, dialect: str = "prol
 def parse_atom(text: str, *, filename: str | None = None, dialect: str = "prolog") -> Atom:
     """One atom or comparison: `parse_atom("edge(a,X)")`, `parse_atom("X =< 3")`."""
     _check_text(text, "parse_atom")
-    return _Reader(text, filename, dialect).parse("atom")
+    atom = plain_atom(text) if dialect == "prolog" else None
+    return atom if atom is not None else _Reader(text, filename, dialect).parse("atom")
 
 
 def parse_term(text: str, *, filename: str | None = None, dialect: str = "prolog") -> Term:

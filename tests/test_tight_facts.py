@@ -44,10 +44,18 @@ def loaded(text: str) -> set:
         f"e({2**63},1).\n",
         "e(1234567890123456789,1).\n",
         "E(1,2).\n",
+        "e().\n",  # no number at all (numpy had raised ValueError on it)
+        "e(1,2,).\n",
+        "e(1,2)\n",
     ],
 )
 def test_declines_what_it_cannot_read_exactly(text):
     assert tight_integers(text) is None
+
+
+def test_a_predicate_name_with_digits_is_not_read_as_numbers():
+    name, rows = tight_integers("a1(5,6).\na1(7,80).")
+    assert name == "a1" and rows.tolist() == [[5, 6], [7, 80]]
 
 
 def test_reads_numbers_up_to_eighteen_digits_and_leading_zeros():

@@ -308,13 +308,14 @@ def _lines(block: str, dialect: Dialect) -> list[tuple[str, list[str]]]:
 _TIGHT_HEAD = re.compile(r"[a-z][a-zA-Z0-9_]*\(")
 #: Digits of the widest number the tight integer path reads (below 2**63).
 _TIGHT_DIGITS = 18
+_NL, _SPACE, _CLOSE, _COMMA, _DOT, _ZERO, _NINE = b"\n ),.09"
 
 
 def tight_integers(block: str) -> tuple[str, np.ndarray] | None:
     """(predicate, rows) when every line of `block` is `name(N1,...,Nk).` with one
     bare name and unsigned integers, written tightly (the shape of big generated
     fact files), else None. No Python code runs per line or per number: the
-    block is checked by counts of its separators and parsed by numpy.
+    block is checked as a byte array and its numbers parsed by numpy.
 
         >>> name, rows = tight_integers("e(1,2).\\ne(3,40).\\n")
         >>> name, rows.tolist()
@@ -323,41 +324,52 @@ def tight_integers(block: str) -> tuple[str, np.ndarray] | None:
         True
     """
     head = _TIGHT_HEAD.match(block)
-    if head is None:
+    if head is None or not block.isascii():
         return None
-    prefix = head.group()
     if not block.endswith("\n"):
         block += "\n"
-    lines = block.count("\n")
-    if (
-        block.count(prefix) != lines
-        or block.count("\n" + prefix) != lines - 1
-        or block.count(").\n") != lines
-    ):
+    prefix = head.group().encode()
+    k = len(prefix)
+    buf = np.frombuffer(block.encode(), dtype=np.uint8)
+    ends = np.flatnonzero(buf == _NL)
+    starts = np.empty_like(ends)
+    starts[0], starts[1:] = 0, ends[:-1] + 1
+    # Each line is the prefix, at least one digit, then ").\n".
+    if int((ends - starts).min()) < k + 3:
         return None
-    body = block.replace(prefix, "").replace(").\n", "\n")
-    if not body.isascii():
+    if not all((buf[starts + j] == byte).all() for j, byte in enumerate(prefix)):
         return None
-    raw = body.encode()
-    if raw.translate(None, b"0123456789,\n") or b",," in raw or b",\n" in raw:
+    opens, closes = starts + (k - 1), ends - 2
+    if not ((buf[closes] == _CLOSE) & (buf[ends - 1] == _DOT)).all():
         return None
-    if raw.startswith(b",") or b"\n," in raw or b"\n\n" in raw:
+    # Every byte but digits and commas has been seen above, at its place in a line,
+    # when their number is all there are.
+    digit = (buf >= _ZERO) & (buf <= _NINE)
+    comma = buf == _COMMA
+    seen = len(ends) * (sum(not _ZERO <= b <= _NINE for b in prefix) + 3)
+    if len(buf) - int(np.count_nonzero(digit)) - int(np.count_nonzero(comma)) != seen:
         return None
-    buf = np.frombuffer(raw, dtype=np.uint8)
-    # Digits are the bytes from 48 up: the rest are the separators, in order.
-    separators = np.flatnonzero(buf < 48)
-    if int(np.diff(separators, prepend=-1).max()) > _TIGHT_DIGITS + 1:
+    # The field bounds of line i are its '(', its commas and its ')': one row each
+    # exactly when every line has as many commas.
+    bounds = comma
+    bounds[opens] = bounds[closes] = True
+    where = np.flatnonzero(bounds)
+    if len(where) % len(ends):
         return None
-    is_end = buf[separators] == 10
-    ends = np.flatnonzero(is_end)
-    arity = int(ends[0]) + 1
-    # Line i ends at separator i * arity + arity - 1 exactly when each has arity - 1 commas.
-    if len(separators) != lines * arity or not is_end[arity - 1 :: arity].all():
+    where = where.reshape(len(ends), -1)
+    if not ((where[:, 0] == opens).all() and (where[:, -1] == closes).all()):
         return None
-    numbers = np.fromstring(body.replace("\n", ","), dtype=np.int64, sep=",")
-    if len(numbers) != lines * arity:
+    gaps = np.diff(where, axis=1)
+    if int(gaps.min()) < 2 or int(gaps.max()) > _TIGHT_DIGITS + 1:
         return None
-    return prefix[:-1], numbers.reshape(lines, arity)
+    spaced = np.where(digit, buf, _SPACE).astype(np.uint8)
+    if any(_ZERO <= b <= _NINE for b in prefix):
+        for j in range(k):
+            spaced[starts + j] = _SPACE
+    numbers = np.fromstring(spaced.tobytes(), dtype=np.int64, sep=" ")
+    if numbers.size != where.size - len(ends):
+        return None
+    return prefix[:-1].decode(), numbers.reshape(len(ends), -1)
 
 
 def tight_runs(block: str) -> list[tuple[str, np.ndarray]] | None:

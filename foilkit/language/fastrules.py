@@ -152,7 +152,7 @@ def plain_atom(text: str) -> Atom | None:
 
         >>> str(plain_atom("path(a, X)")), str(plain_atom("X >= -2"))
         ('path(a,X)', 'X >= -2')
-        >>> plain_atom("\\+ p(X)") is None
+        >>> plain_atom("\\\\+ p(X)") is None
         True
     """
     try:

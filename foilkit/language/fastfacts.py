@@ -381,6 +381,10 @@ def tight_runs(block: str) -> list[tuple[str, np.ndarray]] | None:
         >>> [(name, rows.tolist()) for name, rows in tight_runs("n(0).\\nn(1).\\ne(0,1).\\n")]
         [('n', [[0], [1]]), ('e', [[0, 1]])]
     """
+    # Most blocks of a big file hold one relation: tried whole, no line is searched.
+    whole = tight_integers(block)
+    if whole is not None:
+        return [whole]
     runs = []
     while block:
         head = _TIGHT_HEAD.match(block)

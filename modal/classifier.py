@@ -139,7 +139,8 @@ class ModeClassifier(Estimator):
     (0.01), a disjunction missing more positives gets the final LDA;
     `decision` of the LDAs ("nearest", the original's nearest projected
     training point, "midpoint" or "best" threshold), `ridge` (1e-10) and
-    `min_per_class` (2) of the LDAs;
+    `min_per_class` (2) of the LDAs (a clause's LDA needs that many true
+    positives and one false positive);
     `cascade` "next" (Figure 4: a clause whose LDA says no hands on to the
     next clause) or "first" (the original's code: the first clause that holds
     decides); `split` (True): a clause whose LDA leaves training errors is
@@ -281,12 +282,12 @@ class ModeClassifier(Estimator):
         def coverage(clauses: Sequence[Clause]) -> np.ndarray:
             return clause_coverage(clauses, patterns, self.focus_)[example_patterns]
 
-        def errors(clauses: Sequence[Clause], covered: np.ndarray) -> int:
+        def errors(clauses: Sequence[Clause], covered: np.ndarray) -> tuple[int, int]:
             # Judged with threshold LDAs: the nearest-point rule recalls every
             # training row, so its training errors say nothing about separability.
             rule = self._rungs(positive, negative, clauses, covered, Xp, is_pos, "best")
             accepted, _ = _waterfall(rule, covered, Xp, self.cascade, with_fn=False)
-            return int((accepted != is_pos).sum())
+            return int((accepted != is_pos).sum()), _rung_errors(rule, covered, Xp, is_pos)
 
         if self.split:
             from modal.clause_split import split_clauses
@@ -321,8 +322,11 @@ class ModeClassifier(Estimator):
             rate = fp / (tp + fp) if tp + fp else 0.0
             stats["clauses"].append({"tp": tp, "fp": fp})
             lda = None
-            if rate > self.lda_fp_rate and min(tp, fp) >= self.min_per_class:
-                lda = FisherLDA(decision, self.ridge, self.min_per_class).fit(Xp[hit], is_pos[hit])
+            # One false positive is enough to be told apart: a rare contact's clause
+            # (the ceiling's, 9 bounces beside 1 separating step on development seeds
+            # 20-22) otherwise accepts every separating step to come.
+            if rate > self.lda_fp_rate and tp >= self.min_per_class and fp >= 1:
+                lda = FisherLDA(decision, self.ridge, 1).fit(Xp[hit], is_pos[hit])
             ldas.append(lda)
         return PairRule(positive, negative, tuple(clauses), tuple(ldas), None, stats)
 
@@ -533,6 +537,20 @@ def _waterfall(rule: PairRule, covered: np.ndarray, X: np.ndarray, cascade: str,
             accepted |= yes
             rung[yes] = -1
     return accepted, rung
+
+
+def _rung_errors(rule: PairRule, covered: np.ndarray, X: np.ndarray, is_pos: np.ndarray) -> int:
+    """Errors of each rung on every row its clause covers, as if it alone decided them.
+
+    The waterfall hides a rung's errors on rows an earlier rung accepted; a new
+    row that only the later clause covers then meets them.
+    """
+    total = 0
+    for k, lda in enumerate(rule.ldas):
+        hit = covered[:, k]
+        yes = lda.predict(X[hit]) if lda is not None else np.ones(int(hit.sum()), dtype=bool)
+        total += int((yes != is_pos[hit]).sum())
+    return total
 
 
 def _check_facts_length(facts: object, n: int) -> None:

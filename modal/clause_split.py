@@ -51,19 +51,25 @@ def candidates(clause: Clause) -> list[tuple[Clause, Clause]]:
 def split_clauses(
     clauses: Sequence[Clause],
     coverage: Callable[[Sequence[Clause]], np.ndarray],
-    errors: Callable[[Sequence[Clause], np.ndarray], int],
+    errors: Callable[[Sequence[Clause], np.ndarray], tuple[int, int]],
 ) -> tuple[Clause, ...]:
     """The clauses, each split in two where that lowers `errors`.
 
     `coverage(clauses)` gives (rows, clauses) booleans over the pair's
     examples; `errors(clauses, covered)` the training errors of the rule
-    they make (with their LDAs). Each clause is tried once, in order.
+    they make (with their LDAs), then those of its rungs each on every row
+    its clause covers; a split is taken when it lowers the first, or keeps
+    it and lowers the second. The second is what finds a clause to split
+    when another clause accepts the same false positives: two corner clauses
+    (a wall and the floor) that both accept the separating steps each leave
+    the rule's errors where they were when split alone (development seeds
+    3-5, vx). Each clause is tried once, in order.
     """
     clauses = list(clauses)
     covered = coverage(clauses)
     best = errors(clauses, covered)
     k = 0
-    while k < len(clauses) and best > 0:
+    while k < len(clauses) and any(best):
         choice = None
         for first, second in candidates(clauses[k]):
             parts = coverage([first, second])

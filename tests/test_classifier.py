@@ -227,3 +227,17 @@ def test_clause_coverage_kept_on_the_patterns_follows_their_extension():
     fresh = clause_coverage([wall, floor], FactPatterns([FREE, ON_FLOOR, ON_WALL]), "b")
     assert np.array_equal(again, fresh)
     assert again.tolist() == [[False, False], [False, True], [True, False]]
+
+
+def test_one_false_positive_is_enough_for_a_clause_lda():
+    # A rare contact: 50 bounces and a single separating step under the same facts
+    # (the ceiling's clause on development seeds 20-22). Without an LDA the clause
+    # calls every separating step to come a bounce.
+    X, facts, modes = world(n_free=100, n_wall=0, separating=1)
+    clf = ModeClassifier(max_fp_rate=None, lda_fp_rate=0.0, decision="best").fit(
+        X, facts, modes, "b")
+    (rule,) = clf.pairs_
+    assert rule.stats["clauses"][0] == {"tp": 50, "fp": 1}
+    assert rule.ldas[0] is not None
+    moving_up = np.array([[0.0, 0.5, 0.0], [0.3, 0.2, -0.4]])
+    assert clf.predict(moving_up, [ON_FLOOR, ON_FLOOR]).tolist() == [0, 0]

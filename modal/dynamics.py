@@ -39,7 +39,7 @@ POSE_TOLERANCES = {"sigma2": 1e-22, "fit_threshold": 1e-10}
 """The segmenter's tolerances for a pose target. A step moves the ball about 1e-5 m,
 under the original's 1e-4 threshold, so with it any function near `x' = x` fits
 every step and is never refitted; positions integrate exactly, to rounding."""
-MODEL_DEFAULTS = {"lda_fp_rate": 0.001, "decision": "sparse"}
+MODEL_DEFAULTS = {"lda_fp_rate": 0.001, "decision": "sparse", "prune_split": 0.0}
 """`ModalModel` hyper-parameters every model of a `Dynamics` takes unless `model_params`
 says otherwise, chosen on the development seeds (bench/rollout.py's `DEVELOPMENT`: train
 0-2, test 201, 202, 100; mean position error at 1,000 steps in mm / blocks of 40 exact):
@@ -50,7 +50,12 @@ midpoint setting's misses were a wall (or box side) contact's LDA: slow approach
 slower than any training bounce, fell on the wrong side of a threshold at the midpoint of
 the projected means, and the direction took in vy, which called a fast fall while moving
 away a bounce; "sparse" keeps vx alone there (`modal.lda`) and puts the threshold in the
-gap between approach and departure."""
+gap between approach and departure. FOIL grows its clauses on all of a pair's rows
+(prune_split 0): with a quarter held out to prune on, the pruned wall-contact clause of
+the vertical-bounce pair can fall below min_accuracy on the rows it was grown on, which
+ends FOIL's covering loop with the wall bounces uncovered (train 101-103, test 104: 114
+of 152 bounces, 26 of 40 blocks exact; 38 without the split, and the same as with it on
+the seeds above and on train 3-5/test 103, 10-12/110 and 20-22/120)."""
 
 
 class Dynamics(Estimator):
@@ -61,7 +66,7 @@ class Dynamics(Estimator):
     - `targets`: "object.property" labels, modeled in this order; every other
       column of the state is carried over unchanged (the static objects).
     - `model_params`: `ModalModel` hyper-parameters for every target's model,
-      over `MODEL_DEFAULTS` (sparse LDAs, lda_fp_rate 0.001: the settings
+      over `MODEL_DEFAULTS` (sparse LDAs, lda_fp_rate 0.001, no prune split: the settings
       bench/rollout.py measures).
     - `target_params`: per target, further ones that override those
       (e.g. {"ball.vx": {"decision": "nearest"}}).

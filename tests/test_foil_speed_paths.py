@@ -338,3 +338,14 @@ def test_remembered_coverages_stay_within_their_budget(monkeypatch):
     assert sum(v.size for v in store._covers.values()) <= 10
     assert [bindings.body_covers(store, tuples, b).tolist() for b in bodies] == answers
     assert answers[0] == [True, False, False, False] and answers[1] == [False, True, True, True]
+
+
+def test_info_on_scalars_has_the_bits_of_info_on_arrays():
+    from foilkit.learning.gain import info
+
+    p = np.arange(0, 300)
+    n = np.arange(0, 41)
+    grid = info(p[:, None], n[None, :])
+    scalars = np.array([[info(int(a), int(b)) for b in n] for a in p])
+    assert np.array_equal(grid, scalars, equal_nan=True)
+    assert info(2.5, 1.0) == float(info(np.array([2.5]), np.array([1.0]))[0])

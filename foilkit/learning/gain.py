@@ -6,11 +6,21 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+_SCALARS = frozenset({int, float})
 
 
 def info(p, n):
     """Bits to signal that a tuple is positive: -log2(p / (p + n))."""
+    if p.__class__ in _SCALARS and n.__class__ in _SCALARS:
+        # The search asks about one clause at a time, thousands of times a fit: no
+        # arrays, no error state. numpy's log2 still, for the same bits as on arrays.
+        if p > 0:
+            return -float(np.log2(p / (p + n)))
+        return math.inf if p + n > 0 else math.nan
     p = np.asarray(p, dtype=np.float64)
     n = np.asarray(n, dtype=np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):

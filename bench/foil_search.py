@@ -1,10 +1,11 @@
 """FOIL's clause search compared: "greedy" (with FOIL 6's backups) against "auto" and
-"beam", on every task of the shared data and under 5% label noise.
+"beam", and the `FOIL.foil6()` preset, on every task of the shared data and under 5%
+label noise.
 
-    nice python -m bench.foil_search [--searches greedy auto] [--noise-seeds 10]
+    nice python -m bench.foil_search [--searches greedy auto foil6] [--noise-seeds 10]
                                      [--only NAME ...] [--out bench/results/foil_search.md]
 
-For each setting of `FOIL(search=...)`: training accuracy (pooled over a
+For each setting, `FOIL(search=...)` or "foil6" for `FOIL.foil6()`: training accuracy (pooled over a
 file's targets; foilkit's own scorer, `Theory.score`), accuracy on the test
 split or the file's test cases, and CPU seconds of `fit` alone (process time,
 reading excluded), on `ilp/*` (learned on `train`), `popper/*` and
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -54,12 +56,17 @@ def _pooled(scores: list[dict]) -> float | None:
     return right / sum(s["tp"] + s["tn"] + s["fp"] + s["fn"] for s in scores)
 
 
+def learner(setting: str) -> FOIL:
+    """`FOIL.foil6()` for "foil6", else `FOIL(search=setting)`."""
+    return FOIL.foil6() if setting == "foil6" else FOIL(search=setting)
+
+
 def measure(tasks: list[Task], tests: list[Task | None], search: str):
     """Training accuracy, test accuracy (None without a test split), CPU s, clauses."""
     train, held, cpu, size = [], [], 0.0, 0
     for task, test in zip(tasks, tests, strict=True):
         start = time.process_time()
-        theory = FOIL(search=search).fit(task).theory_
+        theory = learner(search).fit(task).theory_
         cpu += time.process_time() - start
         size += len(theory)
         train.append(theory.score(task))
@@ -84,7 +91,7 @@ def noise_rows(data: Path, searches: list[str], seeds: int, only) -> tuple[list,
             accs, cpu = [], 0.0
             for seed in range(seeds):
                 start = time.process_time()
-                theory = FOIL(search=search).fit(flip_labels(train, NOISE, seed)).theory_
+                theory = learner(search).fit(flip_labels(train, NOISE, seed)).theory_
                 cpu += time.process_time() - start
                 accs.append(theory.score(test)["accuracy"])
             good = sum(a >= 0.95 for a in accs)
@@ -127,15 +134,18 @@ def main(argv: list[str] | None = None) -> int:
     for s in args.searches:
         noise_header += [f"{s}: seeds >= 0.95", f"{s}: worst", f"{s}: CPU s (all seeds)"]
     noisy, passed = noise_rows(args.data, args.searches, args.noise_seeds, args.only)
-    command = "nice python -m bench.foil_search" + (" " + " ".join(argv) if argv else "")
+    # Run as a module, argv is None and the options are in sys.argv.
+    given = sys.argv[1:] if argv is None else argv
+    command = "nice python -m bench.foil_search" + (" " + " ".join(given) if given else "")
     lines = [
-        "# bench.foil_search — greedy clause search against the beam",
+        "# bench.foil_search — greedy clause search against the beam, and FOIL 6's preset",
         "",
         f"Run: `{command}` at {started}.",
         head,
         "",
         "Accuracy by foilkit's scorer (`Theory.score`), pooled over a file's targets; CPU "
-        "seconds of `FOIL(search=...).fit` alone. `(dev.)`: a development task, tuned on.",
+        "seconds of `FOIL(search=...).fit` alone (`foil6`: `FOIL.foil6().fit`, FOIL 6.4's "
+        "defaults, greedy search). `(dev.)`: a development task, tuned on.",
         "",
         table(header, rows),
         "",

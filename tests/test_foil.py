@@ -230,6 +230,9 @@ def test_same_seed_same_theory():
         ({"max_weak": 1.5}, "max_weak"),
         ({"max_depth": 0}, "max_depth"),
         ({"min_alt_frac": 1.2}, "min_alt_frac"),
+        ({"allowance": 0}, "allowance"),
+        ({"allowance": True}, "allowance"),
+        ({"prune": "mdl"}, "prune"),
     ],
 )
 def test_bad_hyperparameters(params, message):
@@ -302,7 +305,8 @@ def test_foil6_preset_has_foil6_defaults():
     model = FOIL.foil6()
     assert (model.determinate_ratio, model.max_depth, model.backups, model.min_alt_frac,
             model.max_vars, model.max_weak, model.search) == (0.8, 4, 20, 0.8, 52, 3, "greedy")
-    assert FOIL().search == "auto"
+    assert (model.allowance, model.prune) == (1.1, "foil6")
+    assert (FOIL().search, FOIL().allowance, FOIL().prune) == ("auto", 1.0, True)
     assert FOIL.foil6(max_depth=2).max_depth == 2
     assert FOIL.foil6().fit(load("grandparent", "train")).theory_.score(
         load("grandparent", "test"))["accuracy"] == 1.0
@@ -389,3 +393,39 @@ def test_free_determinate_variables_count_once_read():
     assert budget.with_literal(Lit("s", (2, 5))) == 5  # reading C keeps p
     assert budget.with_literal(Lit("s", (3, 5))) == 6  # reading D keeps q, and q reads C
     assert budget.with_literal(Lit("s", (3,), negated=True)) == 5
+
+
+def test_foil6_allowance_is_its_encode():
+    # FOIL 6.4's Encode(p) = 1.1 * (log2 N + log2 C(N, p)), N all the training tuples.
+    from foilkit.learning import mdl
+
+    bits = mdl.clause_allowance(3, 20, mdl.FOIL6_ALLOWANCE)
+    assert bits == pytest.approx(1.1 * (math.log2(20) + math.log2(math.comb(20, 3))))
+    assert mdl.clause_allowance(3, 20) == pytest.approx(mdl.explicit_bits(3, 20))
+
+
+def test_sift_clauses_drops_the_latest_clause_no_positive_needs():
+    from foilkit.facts.bindings import Lit
+    from foilkit.learning.grow import Clause
+    from foilkit.learning.problem import build_problem
+    from foilkit.learning.pruning import sift_clauses
+
+    bk = FactBase()
+    bk.add_tuples("p", [("a",), ("b",)])
+    bk.add_tuples("q", [("b",), ("c",)])
+    bk.add_tuples("r", [("a",), ("c",)])
+    task = Task(bk, "t", 1, pos=[("a",), ("b",), ("c",)], neg=[("d",)])
+    problem = build_problem(task)
+
+    def clause(pred: str) -> Clause:
+        return Clause([Lit(pred, (0,))], ["_"], [0], None)
+
+    grow = np.ones(len(problem.examples), bool)
+    # Each positive is covered twice: r goes first (the latest), then p and q cover one
+    # positive each alone, so both stay.
+    kept = sift_clauses(problem, [clause("p"), clause("q"), clause("r")], grow)
+    assert [c.body[0].pred for c in kept] == ["p", "q"]
+    # With p twice, r goes, then q is needed (c), the second p goes, and the first p
+    # is needed (a).
+    kept = sift_clauses(problem, [clause("p"), clause("p"), clause("q"), clause("r")], grow)
+    assert [c.body[0].pred for c in kept] == ["p", "q"]

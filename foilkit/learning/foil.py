@@ -37,7 +37,7 @@ from .clauses import clause_from_lits
 from .fixpoint import derive
 from .grow import Clause, Grower
 from .problem import Problem, build_problem
-from .pruning import prune_theory
+from .pruning import prune_theory, sift_clauses
 from .recursion import Measure, calls_target, measure_after
 from .safe_clauses import bind_head_variables
 from .search import beam_clause
@@ -58,7 +58,9 @@ class FOIL(Estimator):
     Hyper-parameters (None takes the task's bias, then the default):
     `max_body` literals per clause (10), `max_vars` visible variables per
     clause (head arity + 12), `max_clauses`; `min_accuracy` of an accepted
-    clause; `mdl` encoding-length stopping and pruning; `negatives` "auto"
+    clause; `mdl` encoding-length stopping and pruning, a clause growing only
+    while its bits stay under `allowance` times those of listing the positives it
+    covers among all the training examples (FOIL 6.4: 1.1); `negatives` "auto"
     (given when the task has them), "given" or "closed_world", with
     `max_negatives` sampled by `seed`; `negation` True (negated literals,
     their new variables anonymous: `\\+ parent(A,_)`), "bound" (over the
@@ -71,7 +73,11 @@ class FOIL(Estimator):
     `max_depth` of a variable (None: any); `max_weak` literals in a row that
     exclude no negative example; `search` "greedy" (FOIL 6's), "beam" (a beam of
     `beam_width` clauses, `foilkit.learning.search`) or "auto" (the default: the
-    beam too where the greedy clause still covers negatives); `prune`; `prune_split` > 0 holds out
+    beam too where the greedy clause still covers negatives); `prune` True (the
+    theory's literals and clauses while that shortens its two-part encoding,
+    `foilkit.learning.pruning`), "foil6" (FOIL 6.4's: then only the clauses that no
+    positive example needs alone go) or False; every clause's literals are pruned
+    while its errors do not rise, whatever `prune` says; `prune_split` > 0 holds out
     that fraction of the examples to prune literals on (as the modal layer
     does, 0.25) and drops clauses whose false-positive rate there exceeds
     `max_fp_rate`; `time_limit` seconds (for a recursive target, the pass
@@ -108,6 +114,7 @@ class FOIL(Estimator):
         max_clauses: int | None = None,
         min_accuracy: float = 0.8,
         mdl: bool = True,
+        allowance: float = 1.0,
         negatives: str = "auto",
         max_negatives: int = 20000,
         negation: bool | str = "auto",
@@ -122,7 +129,7 @@ class FOIL(Estimator):
         max_weak: int = 3,
         search: str = "auto",
         beam_width: int = 5,
-        prune: bool = True,
+        prune: bool | str = True,
         prune_split: float = 0.0,
         max_fp_rate: float | None = None,
         seed: int = 0,
@@ -137,6 +144,7 @@ class FOIL(Estimator):
         self.max_clauses = max_clauses
         self.min_accuracy = min_accuracy
         self.mdl = mdl
+        self.allowance = allowance
         self.negatives = negatives
         self.max_negatives = max_negatives
         self.negation = negation
@@ -162,10 +170,11 @@ class FOIL(Estimator):
     @classmethod
     def foil6(cls, **params) -> FOIL:
         """FOIL with FOIL 6.4's defaults (its `-a 80 -f 80 -g 80 -d 4 -w 3 -t 20 -V 52`),
-        where foilkit has the option; `params` override them."""
+        its clause allowance and its pruning, where foilkit has the option; `params`
+        override them."""
         defaults = dict(min_accuracy=0.8, min_alt_frac=0.8, determinate_ratio=0.8,
                         max_depth=4, max_weak=3, backups=20, max_vars=52, max_body=None,
-                        search="greedy")
+                        search="greedy", allowance=mdl.FOIL6_ALLOWANCE, prune="foil6")
         return cls(**{**defaults, **params})
 
     # -- the estimator ---------------------------------------------------------
@@ -223,6 +232,11 @@ class FOIL(Estimator):
         if self.negation not in (True, False, "bound", "auto"):
             raise TaskError(f"FOIL: negation must be True, False, 'bound' or 'auto', not "
                             f"{self.negation!r}")
+        if self.prune not in (True, False, "foil6"):
+            raise TaskError(f"FOIL: prune must be True, False or 'foil6', not {self.prune!r}")
+        if isinstance(self.allowance, bool) or not isinstance(self.allowance, int | float) \
+                or not self.allowance > 0:
+            raise TaskError(f"FOIL: allowance must be a number > 0, not {self.allowance!r}")
         if not 0 <= self.min_accuracy <= 1:
             raise TaskError(f"FOIL: min_accuracy must be in [0, 1], not {self.min_accuracy!r}")
         if not 0 <= self.prune_split < 1:
@@ -291,6 +305,7 @@ class Covering:
         self.trace.start(task, int(problem.is_pos.sum()), int((~problem.is_pos).sum()))
         max_clauses = self.max_clauses or task.max_clauses or len(problem.examples)
         grow, test = self._split(problem)
+        self._universe = int(grow.sum())
         clauses = self._learn(problem, grow, test, max_clauses)
         self.timed_out_ = self.timed_out_ or self._pass_cut
         # Every head variable bound by a positive literal: the theory runs as a program.
@@ -363,7 +378,9 @@ class Covering:
 
     def _cover_and_prune(self, problem: Problem, grow, test, max_clauses: int) -> list[Clause]:
         clauses = self._cover(problem, grow, test, max_clauses)
-        if self.prune and self.mdl and self.prune_split == 0:
+        if self.prune == "foil6":
+            clauses = sift_clauses(problem, clauses, grow)
+        elif self.prune and self.mdl and self.prune_split == 0:
             clauses = prune_theory(problem, clauses, grow, self.out_of_time)
         if self.trace.level:
             cost = self._theory_cost(problem, clauses, grow)
@@ -463,7 +480,7 @@ class Covering:
         clause where it encodes the active examples in fewer bits (its literals, the
         negatives it covers, the positives it leaves): an exact clause that only
         chases noise costs more than the errors it removes."""
-        grower = Grower(self, problem, self._measure)
+        grower = Grower(self, problem, self._measure, self._universe)
         clause = grower.grow(active) if self.search != "beam" else None
         if self.search == "greedy" or self.out_of_time():
             return clause

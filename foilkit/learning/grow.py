@@ -141,10 +141,13 @@ class _Branch:
 class Grower:
     """Grows clauses for one covering pass of `learner` (a `FOIL`) on `problem`."""
 
-    def __init__(self, learner, problem: Problem, measure: Measure) -> None:
+    def __init__(self, learner, problem: Problem, measure: Measure, universe: int) -> None:
         self.learner = learner
         self.problem = problem
         self.measure = measure
+        # The training examples at the start of the covering, FOIL 6's `AllTuples`: the
+        # positives a clause covers are coded among all of them, for every clause.
+        self.universe = universe
 
     # -- one clause, with backups -------------------------------------------------
 
@@ -268,9 +271,9 @@ class Grower:
         before = errors_bits(covered_pos, n_covered - covered_pos)
         floor = math.log2(max(n_candidates, 2)) if learner.mdl and accurate else None
         bits = mdl.clause_bits([*clause.choices, n_candidates])
-        # No literal keeps more positives than the clause covers; C(total, p) peaks at
-        # p = total / 2. When even that many do not pay for the clause, none will.
-        if learner.mdl and bits > mdl.explicit_bits(min(covered_pos, total // 2), total):
+        # No literal keeps more positives than the clause covers; C(n, p) peaks at
+        # p = n / 2. When even that many do not pay for the clause, none will.
+        if not self.affordable(bits, min(covered_pos, self.universe // 2)):
             return []
         ranked = sorted(scored, key=lambda s: s.rank, reverse=True)
         out: list[Scored] = []
@@ -285,7 +288,7 @@ class Grower:
                     if not out:
                         return []
                     continue
-            if learner.mdl and bits > mdl.explicit_bits(s.kept_pos, total):
+            if not self.affordable(bits, s.kept_pos):
                 continue
             if s.lit.key == self.problem.target and not self.terminates(clause, s.lit):
                 continue
@@ -309,7 +312,7 @@ class Grower:
     def _note_saveable(self, clause: Clause, scored: list[Scored], n_candidates: int) -> None:
         """Remember the most accurate, then most covering, clause one literal away that is
         accurate enough to accept and pays for its bits (FOIL 6's saved clause)."""
-        learner, total = self.learner, self._total
+        learner = self.learner
         bits = mdl.clause_bits([*clause.choices, n_candidates])
         best = self._saved[0] if self._saved is not None else None
         found = None
@@ -320,7 +323,7 @@ class Grower:
             key = (s.kept_pos / kept, s.kept_pos, -bits)
             if (best is not None and key <= best) or s.extensions > learner.max_tuples:
                 continue
-            if learner.mdl and bits > mdl.explicit_bits(s.kept_pos, total):
+            if not self.affordable(bits, s.kept_pos):
                 continue
             if s.lit.key == self.problem.target and not self.terminates(clause, s.lit):
                 continue
@@ -413,6 +416,13 @@ class Grower:
         clause.body.append(lit)
         clause.choices.append(n_candidates)
         clause.free.append(free)
+
+    def affordable(self, bits: float, kept_pos: int) -> bool:
+        """Under `mdl`, may a clause of `bits` that keeps `kept_pos` positives grow? Only
+        while it takes fewer bits than it may for them (`mdl.clause_allowance`)."""
+        learner = self.learner
+        return not learner.mdl or bits < mdl.clause_allowance(kept_pos, self.universe,
+                                                              learner.allowance)
 
     def terminates(self, clause: Clause, lit: Lit) -> bool:
         """FOIL's guard on a recursive literal: some argument it takes from the clause must

@@ -1,10 +1,10 @@
 """Encoding lengths in bits, for FOIL's stopping rule and for pruning.
 
 A clause may only grow while its own encoding is shorter than the bits
-needed to list, explicitly, the positive examples it covers (Quinlan 1990).
-Pruning compares whole theories by total length: the clauses plus the
-exceptions (false positives among the covered, false negatives among the
-rest), the two-part code of minimum description length.
+needed to list, explicitly, the positive examples it covers (Quinlan 1990),
+times an allowance (FOIL 6.4's is 1.1: `clause_allowance`). Pruning compares whole
+theories by total length: the clauses plus the exceptions (false positives
+among the covered, false negatives among the rest), the two-part code of minimum description length.
 
     >>> round(explicit_bits(1, 8), 3)
     6.0
@@ -26,6 +26,19 @@ def log2_binomial(n: int, k: int) -> float:
 def explicit_bits(p: int, total: int) -> float:
     """Bits to pick out `p` positive tuples among `total`: log2(total) + log2 C(total, p)."""
     return math.log2(max(total, 1)) + log2_binomial(total, p)
+
+
+# FOIL 6.4 lets a clause take 10% more bits than listing its positives: its `Encode` is
+# `Except(AllTuples, p)`, and `Except` multiplies by 1.1 (defns.i).
+FOIL6_ALLOWANCE = 1.1
+
+
+def clause_allowance(p: int, universe: int, allowance: float = 1.0) -> float:
+    """The bits a clause that covers `p` of the positives may take: `allowance` times
+    `explicit_bits(p, universe)`, `universe` the number of training examples at the
+    start of the covering (FOIL 6.4's `AllTuples`: the same for every clause, not only
+    the examples still open). With `FOIL6_ALLOWANCE`, FOIL 6.4's `Encode(p)`."""
+    return allowance * explicit_bits(p, universe)
 
 
 def clause_bits(choices: Sequence[int]) -> float:

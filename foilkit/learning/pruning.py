@@ -1,9 +1,11 @@
-"""Pruning a learned theory by its total encoding length (two-part MDL).
+"""Pruning a learned theory by its total encoding length (two-part MDL), or as FOIL 6.4.
 
-Literals go while that shortens the clauses plus their exceptions; then
-clauses go that are redundant or cost more bits than listing the positives
-only they cover (FOIL's yardstick). A recursive theory is judged by its own
-least fixpoint and must keep terminating (`foilkit.learning.recursion`).
+`prune_theory`: literals go while that shortens the clauses plus their
+exceptions; then clauses go that are redundant or cost more bits than listing
+the positives only they cover (FOIL's yardstick). A recursive theory is judged
+by its own least fixpoint and must keep terminating
+(`foilkit.learning.recursion`). `sift_clauses`: FOIL 6.4's `SiftClauses`,
+which drops only the clauses that no positive example needs alone.
 """
 
 from __future__ import annotations
@@ -140,3 +142,48 @@ def prune_theory(
     drop_clauses()
     problem.store.set_rows(problem.target, saved)
     return clauses
+
+
+def sift_clauses(problem: Problem, clauses: list, grow: np.ndarray) -> list:
+    """FOIL 6.4's `SiftClauses` (prune.c): a clause is needed once some positive
+    training example is proved by it alone among the clauses left; while some are
+    not needed, the latest of those goes.
+
+    FOIL 6 tests a recursive clause by looking its calls up in the positives, and
+    its argument orders keep such a clause from standing in for the base cases. Here
+    a recursive theory is judged by its own least fixpoint, as `prune_theory` judges
+    it: a clause is needed when the theory proves fewer positives without it (the
+    same test, for clauses without recursion). A theory too costly to evaluate is
+    kept whole."""
+    positives = problem.examples[problem.is_pos & grow]
+    if not clauses or not len(positives):
+        return clauses
+    positives.flags.writeable = False  # asked about again and again: body_covers keeps its digest
+    judge = Store(problem.store.facts)
+    recursive = problem.recursive and any(calls_target(c.body, problem.target) for c in clauses)
+
+    def proved(keep: list[int]) -> np.ndarray:
+        bodies = [clauses[k].body for k in keep]
+        if recursive:
+            return proves(bodies, problem.target, judge, positives)
+        covered = np.zeros(len(positives), bool)
+        for body in bodies:
+            covered |= body_covers(judge, positives, body)
+        return covered
+
+    alive, needed = list(range(len(clauses))), set()
+    try:
+        while True:
+            full = proved(alive)
+            for k in reversed(alive):
+                if k in needed:
+                    continue
+                if (full & ~proved([j for j in alive if j != k])).any():
+                    needed.add(k)
+                    continue
+                alive.remove(k)
+                break
+            else:
+                return [clauses[k] for k in alive]
+    except FoilkitError:
+        return clauses

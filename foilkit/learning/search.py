@@ -83,7 +83,7 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
                     break
                 if s.extensions > learner.max_tuples:
                     continue
-                if learner.mdl and bits > mdl.explicit_bits(s.kept_pos, total):
+                if not grower.affordable(bits, s.kept_pos):
                     continue
                 if s.lit.key == problem.target and not grower.terminates(clause, s.lit):
                     continue

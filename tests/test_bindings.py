@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from foilkit.facts import bindings
+from foilkit.facts import bindings, keysets
 from foilkit.facts.bindings import Lit, Store, Table, covered_examples, extend, extension_counts
 from foilkit.facts.factbase import FactBase
 
@@ -84,8 +84,8 @@ def test_origin_follows_rows():
     assert covered_examples(out, 3).tolist() == [True, False, True]
 
 
-def test_key_densifies_when_radix_overflows(monkeypatch):
-    monkeypatch.setattr(bindings, "_LIMIT", 8)
+def test_key_folds_through_interned_prefixes_when_the_radix_overflows(monkeypatch):
+    monkeypatch.setattr(keysets, "_KEY_BITS", 8)
     fb = FactBase()
     facts = list(itertools.product("abc", "xy", "pq", "uv"))
     fb.add_tuples("q", facts[::3])
@@ -93,6 +93,7 @@ def test_key_densifies_when_radix_overflows(monkeypatch):
     rows = [f[:3] for f in facts]
     table = Table.start(store.intern(rows, 3))
     lit = Lit("q", (0, 1, 2, 3))
+    assert not store.probe(lit.key, (0, 1, 2), ()).codec.positional
     assert table_rows(store, extend(store, table, lit)) == sorted(naive(set(facts[::3]), rows, lit))
 
 

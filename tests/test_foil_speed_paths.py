@@ -17,7 +17,7 @@ import pytest
 from foilkit import FoilkitError, evaluate, parse_program
 from foilkit.facts.bindings import Lit, Store, Table, extend, extension_counts
 from foilkit.facts.factbase import FactBase
-from foilkit.facts.keysets import row_keys
+from foilkit.facts.keysets import rows_in
 from foilkit.learning.fixpoint import least_model
 from foilkit.learning.theory import _compile
 from tests.shared_data import DATA
@@ -61,7 +61,7 @@ def test_least_model_agrees_with_the_datalog_engine(text, seed):
     plans = [_compile(c, False) for c in program.clauses]
     proved = least_model(plans, ("path", 2), store, queries)
     values = store.symbols.values
-    asked = np.isin(row_keys(proved), row_keys(queries))
+    asked = rows_in(proved, queries)
     got = {tuple(values(r.tolist())) for r in proved[asked]}
     assert got == {t for t in expected if t[0] in nodes and t[1] in nodes}
     # The target relation is left as what was proved, sorted.

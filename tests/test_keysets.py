@@ -111,3 +111,28 @@ def test_zero_arity_codec():
     codec = RowCodec(0, 10)
     assert codec.space == 1
     assert codec.decode(np.zeros(1, dtype=np.int64)).shape == (1, 0)
+
+
+def test_one_column_is_its_own_key_at_any_radix():
+    codec = RowCodec(1, 4)
+    col = np.array([3, 900, 0])
+    assert codec.encode([col]).tolist() == [3, 900, 0]
+    assert codec.lookup_keys([col]) is col
+
+
+def test_space_below_bounds_the_keys_of_smaller_ids():
+    codec = RowCodec(3, 100)
+    rows = np.random.default_rng(5).integers(0, 70, size=(2000, 3))
+    rows[0] = 69
+    assert codec.encode_rows(rows).max() < codec.space_below(70) < codec.space
+    assert RowCodec(6, 1 << 20).space_below(5) is None
+
+
+@pytest.mark.parametrize("top", [5, 1 << 40])
+def test_rows_in_matches_python_sets(top):
+    rng = np.random.default_rng(6)
+    among = rng.integers(0, 4, size=(50, 3)) * (top // 4 + 1)
+    rows = np.concatenate([among[::2], rng.integers(0, 4, size=(50, 3)) * (top // 4 + 1)])
+    known = {tuple(r) for r in among.tolist()}
+    assert RowCodec.for_rows(rows, among).decodable == (top < 1 << 20)
+    assert keysets.rows_in(rows, among).tolist() == [tuple(r) in known for r in rows.tolist()]

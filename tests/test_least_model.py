@@ -11,12 +11,11 @@ exercised.
 import itertools
 import random
 
-import numpy as np
 import pytest
 
 from foilkit.facts.bindings import Lit, Store
 from foilkit.facts.factbase import FactBase
-from foilkit.facts.keysets import row_keys
+from foilkit.facts.keysets import rows_in
 from foilkit.learning.fixpoint import _project_existentials, derive, least_model, proves
 
 KEY = ("t", 2)
@@ -108,13 +107,13 @@ def test_least_model_proves_exactly_the_naive_model_on_the_queries(seed):
     store = Store(fb)
     ids = store.intern(queries, 2)
     rows = least_model(plans, KEY, store, ids)
-    proved = np.isin(row_keys(ids), row_keys(rows))
+    proved = rows_in(ids, rows)
     assert proved.tolist() == [q in truth for q in queries]
     # Unique rows in key (lexicographic) order, whatever order the calls arrived in.
     assert [tuple(r) for r in rows.tolist()] == sorted({tuple(r) for r in rows.tolist()})
     # derive (bottom-up where the engine accepts the clauses) agrees on every query.
     derived = derive(plans, KEY, Store(fb), ids)
-    assert np.isin(row_keys(ids), row_keys(derived)).tolist() == proved.tolist()
+    assert rows_in(ids, derived).tolist() == proved.tolist()
     assert proves(plans, KEY, Store(fb), ids).tolist() == proved.tolist()
 
 
@@ -130,7 +129,7 @@ def test_calls_with_unbound_arguments_reached_in_later_rounds_are_expanded():
     store = Store(fb)
     queries = store.intern([("c0", "c5"), ("c0", "c4")], 2)
     rows = least_model(plans, KEY, store, queries)
-    assert np.isin(row_keys(queries), row_keys(rows)).tolist() == [True, False]
+    assert rows_in(queries, rows).tolist() == [True, False]
 
 
 def test_base_tuples_are_true_from_the_start():

@@ -6,8 +6,8 @@ row, the index of the example it extends (`origin`). Adding a body literal
 is a vectorised join of the table against the literal's relation:
 
 - the bound argument positions of the relation are encoded into one integer
-  key per row (mixed radix over the symbol ids, re-densified when the radix
-  would overflow), sorted once per (relation, bound positions) and cached;
+  key per row by `RowCodec`, sorted once per (relation, bound positions) and
+  cached;
 - the table's bound columns are encoded the same way and looked up with one
   `searchsorted`, which gives each row's number of matching facts.
 
@@ -34,11 +34,11 @@ from itertools import chain
 import numpy as np
 
 from ..errors import FoilkitError
-from .factbase import FactBase, unique_rows, unique_values
+from .factbase import FactBase, unique_rows
+from .keysets import RowCodec
 
 Key = tuple[str, int]
 COMPARE_OPS = ("=", "\\=", "<", "=<", ">", ">=")
-_LIMIT = 1 << 62
 # Largest key space given a direct-address table (two int32 arrays of this length).
 _DENSE_LIMIT = 1 << 23
 # Looked-up rows, times this, that pay for filling a direct-address table of the key space.
@@ -114,23 +114,23 @@ class Table:
 
 
 class Probe:
-    """One relation sorted on the integer key of some argument positions."""
+    """One relation sorted on the integer key (`RowCodec`) of some argument positions."""
 
-    __slots__ = ("rows", "order", "keys", "starts", "counts", "steps", "bound", "dense",
+    __slots__ = ("rows", "order", "keys", "starts", "counts", "codec", "bound", "dense",
                  "space", "probed")
 
     def __init__(self, rows: np.ndarray, bound: tuple[int, ...], radix: int) -> None:
         self.rows = rows
         self.bound = bound
-        self.steps: list[np.ndarray | None] = []
         self.dense = None
         self.space = 0
         self.probed = 0
+        self.codec = RowCodec(len(bound), radix)
         if not bound:
             self.order = np.arange(len(rows))
             self.keys = self.starts = self.counts = np.empty(0, dtype=np.int64)
             return
-        keys = _encode_relation([rows[:, p] for p in bound], radix, self.steps)
+        keys = self.codec.encode([rows[:, p] for p in bound])
         self.order = np.argsort(keys, kind="stable")
         sorted_keys = keys[self.order]
         if len(sorted_keys):
@@ -141,12 +141,8 @@ class Probe:
             self.counts = np.diff(np.append(self.starts, len(sorted_keys)))
         else:
             self.starts = self.keys = self.counts = np.empty(0, dtype=np.int64)
-        space = radix ** len(bound)
-        if (
-            not any(u is not None for u in self.steps)
-            and space <= _DENSE_LIMIT
-            and len(rows) < (1 << 31)
-        ):
+        space = self.codec.space_below(radix)
+        if space is not None and space <= _DENSE_LIMIT and len(rows) < (1 << 31):
             self.space = space
 
     def _densify(self) -> None:
@@ -157,7 +153,9 @@ class Probe:
         self.dense = (counts, starts)
 
     def _keys(self, cols: Sequence[np.ndarray], radix: int) -> np.ndarray:
-        keys = _encode_table(cols, radix, self.steps)
+        # The table's ids are below the radix; rows with an interned prefix that no
+        # fact has get -1, which matches no key.
+        keys = self.codec.lookup_keys(cols)
         # A direct-address table replaces the binary search once enough rows have been
         # looked up to pay for filling it (a relation the learner keeps replacing,
         # such as the target's, seldom gets there).
@@ -193,37 +191,6 @@ class Probe:
         np.minimum(pos, len(self.keys) - 1, out=pos)
         found = self.keys[pos] == keys
         return np.where(found, self.counts[pos], 0), self.starts[pos]
-
-
-def _encode_relation(cols: list[np.ndarray], radix: int, steps: list) -> np.ndarray:
-    """Mixed-radix key of `cols`; records where it re-densified in `steps`."""
-    keys = cols[0].astype(np.int64, copy=True)
-    span = radix
-    for col in cols[1:]:
-        if span * radix >= _LIMIT:
-            uniq = unique_values(keys)
-            keys = np.searchsorted(uniq, keys).astype(np.int64)
-            steps.append(uniq)
-            span = len(uniq)
-        else:
-            steps.append(None)
-        keys = keys * radix + col
-        span *= radix
-    return keys
-
-
-def _encode_table(cols: Sequence[np.ndarray], radix: int, steps: list) -> np.ndarray:
-    # Every step below makes a new array: the first column is never written to.
-    keys = np.asarray(cols[0], dtype=np.int64)
-    for col, uniq in zip(cols[1:], steps, strict=True):
-        if uniq is not None:
-            pos = np.searchsorted(uniq, keys)
-            np.minimum(pos, max(len(uniq) - 1, 0), out=pos)
-            # Keys absent from the relation stay negative, so they never match.
-            ok = uniq[pos] == keys if len(uniq) else np.zeros(keys.shape, dtype=bool)
-            keys = np.where(ok, pos, -1)
-        keys = keys * radix + col
-    return keys
 
 
 class Store:

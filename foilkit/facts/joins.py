@@ -195,8 +195,7 @@ class KeyedIndex:
 
     def __init__(self, pattern: Pattern, radix: int) -> None:
         self.pattern = pattern
-        self.codec = RowCodec(len(pattern.keys), radix) if len(pattern.keys) > 1 else None
-        self.radix = self.codec.radix if self.codec is not None else None
+        self.codec = RowCodec(len(pattern.keys), radix)
         self.runs: list[_Run] = []
         self.size = 0
         #: How many chunks of the owning relation are indexed (kept by the owner).
@@ -206,26 +205,24 @@ class KeyedIndex:
         keys = self.pattern.keys
         if not keys:
             return np.zeros(len(rows), dtype=np.int64)
-        if self.codec is None:
-            return np.ascontiguousarray(rows[:, keys[0]])
         return self.codec.encode([rows[:, p] for p in keys])
 
     def probe_keys(self, cols: Sequence[np.ndarray], n: int) -> np.ndarray:
         """Keys of table rows, `_NO_MATCH` where no indexed row can match."""
         if not cols:
             return np.zeros(n, dtype=np.int64)
-        if self.codec is None:
-            # Symbol ids, never negative.
-            return cols[0]
+        if len(cols) == 1:
+            # Symbol ids, never negative, their own keys.
+            return self.codec.lookup_keys(cols)
         cols = list(cols)
         outside = None
         for c in cols:
-            over = c >= self.radix
+            over = c >= self.codec.radix
             if over.any():
                 outside = over if outside is None else outside | over
         if outside is not None:
             cols = [np.where(outside, 0, c) for c in cols]
-        keys = self.codec.encode(cols, insert=False)
+        keys = self.codec.lookup_keys(cols)
         keys[keys < 0] = _NO_MATCH
         if outside is not None:
             keys[outside] = _NO_MATCH
@@ -233,7 +230,8 @@ class KeyedIndex:
 
     def fits(self, rows: np.ndarray) -> bool:
         """Whether every id of `rows` is below this index's radix."""
-        return self.codec is None or not len(rows) or int(rows.max()) < self.radix
+        # One column is keyed by its id, whatever the radix.
+        return self.codec.arity < 2 or not len(rows) or int(rows.max()) < self.codec.radix
 
     def extend(self, rows: np.ndarray) -> None:
         rows = self.pattern.select(rows)

@@ -356,37 +356,13 @@ _PREFIX_BITS = 31
 _KEY_BITS = 62
 
 
-def row_keys(rows: np.ndarray) -> np.ndarray:
-    """One comparable key per row (a void view of its bytes), for `np.isin` and
-    `np.unique`: any ids, any width, not ordered like the rows."""
-    rows = np.ascontiguousarray(rows, dtype=np.int64)
-    return rows.view(np.dtype((np.void, 8 * rows.shape[1]))).ravel()
-
-
-def radix_keys(rows: np.ndarray, radix: int) -> np.ndarray:
-    """One sortable key per row of ids below `radix`: the mixed-radix int64 of the
-    row (first column highest) when radix**width fits, else `row_keys`.
-
-        >>> radix_keys(np.array([[1, 2], [0, 3]]), 10).tolist()
-        [12, 3]
-    """
-    rows = np.asarray(rows, dtype=np.int64)
-    if rows.shape[1] and radix ** rows.shape[1] < (1 << 62):
-        keys = rows[:, 0].copy()
-        for c in range(1, rows.shape[1]):
-            keys *= radix
-            keys += rows[:, c]
-        return keys
-    return row_keys(rows)
-
-
 class RowCodec:
     """One int64 key per row of ids below `radix`, equal keys for equal rows.
 
     The radix is rounded up to a power of two so that keys are packed and
     unpacked with shifts. Rows whose radix**arity fits in 62 bits get a
     positional (decodable) key; wider rows are folded group by group through
-    interned prefixes.
+    interned prefixes. A row of one column is keyed by its id, whatever the radix.
 
         >>> import numpy as np
         >>> codec = RowCodec(2, 10)
@@ -424,6 +400,20 @@ class RowCodec:
         """Number of possible keys, None when keys are interned (not positional)."""
         return 1 << (self.bits * self.arity) if self.decodable else None
 
+    def space_below(self, top: int) -> int | None:
+        """Number of possible keys of rows whose ids are below `top` (at most the
+        radix), None when keys are interned: the first column, highest, needs only
+        `top` values."""
+        if not self.decodable:
+            return None
+        return top << (self.bits * (self.arity - 1)) if self.arity else 1
+
+    @classmethod
+    def for_rows(cls, *arrays: np.ndarray) -> RowCodec:
+        """A codec for the rows of every one of `arrays` (2-D, one width, ids >= 0)."""
+        top = max((int(a.max()) for a in arrays if a.size), default=0)
+        return cls(arrays[0].shape[1], top + 1)
+
     def encode(self, cols, insert: bool = True) -> np.ndarray:
         """Keys for the rows given column by column; -1 for rows unseen when not `insert`."""
         if not self.groups:
@@ -453,6 +443,13 @@ class RowCodec:
                 acc[missing] = -1
         return acc
 
+    def lookup_keys(self, cols) -> np.ndarray:
+        """Keys of rows to look up among encoded ones, not to be written to: one column
+        is its own key (not copied); -1 for rows whose interned prefix was never encoded."""
+        if self.arity == 1:
+            return np.asarray(cols[0], dtype=np.int64)
+        return self.encode(cols, insert=False)
+
     def encode_rows(self, rows: np.ndarray, insert: bool = True) -> np.ndarray:
         if self.arity == 0:
             return np.zeros(len(rows), dtype=np.int64)
@@ -476,3 +473,16 @@ class RowCodec:
             else:
                 np.bitwise_and(keys, mask, out=out[:, c])
         return out
+
+
+def rows_in(rows: np.ndarray, among: np.ndarray) -> np.ndarray:
+    """`np.isin` for rows: which rows of `rows` (ids >= 0) are rows of `among`.
+
+        >>> rows_in(np.array([[1, 2], [2, 1]]), np.array([[2, 1], [3, 3]])).tolist()
+        [False, True]
+    """
+    rows, among = np.asarray(rows, dtype=np.int64), np.asarray(among, dtype=np.int64)
+    codec = RowCodec.for_rows(rows, among)
+    known = codec.encode_rows(among)
+    # Rows with an interned prefix that `among` never has get -1, a key no row of it has.
+    return np.isin(codec.encode_rows(rows, insert=False), known)

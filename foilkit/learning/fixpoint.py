@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import FoilkitError
 from ..facts.bindings import Lit, Store, Table, existence_only, extend
 from ..facts.factbase import unique_rows, unique_values
-from ..facts.keysets import radix_keys, row_keys
+from ..facts.keysets import RowCodec, rows_in
 from ..language.terms import Clause, Program
 from .clauses import clause_from_lits
 
@@ -67,7 +67,7 @@ def proves(
         rows = least_model(plans, key, store, queries)
     else:
         store.set_rows(key, rows)
-    return np.isin(row_keys(queries), row_keys(rows))
+    return rows_in(queries, rows)
 
 
 def _fresh_name(stem: str, taken: set[str]) -> str:
@@ -153,15 +153,16 @@ def least_model(
     Leaves `store`'s target relation set to the result.
     """
     domain = _active_domain(store, queries)
-    radix = len(store.symbols) + 1
+    # One codec for the whole evaluation: wide rows' keys are interned, and a key must
+    # mean the same row in every round.
+    codec = RowCodec(key[1], len(store.symbols) + 1)
     base = np.empty((0, key[1]), dtype=np.int64) if base is None else _unique_rows(base)
     # Queries stay in order of arrival (a query's index is its id, so the prefixes
     # below, which never change, are kept across rounds); `seen` holds their keys
     # sorted, for membership.
     queries = _unique_rows(np.concatenate([queries, base]))
-    arrival = radix_keys(queries, radix)
-    seen = np.sort(arrival)
-    proved = np.isin(arrival, radix_keys(base, radix))
+    seen = np.sort(codec.encode_rows(queries))
+    proved = rows_in(queries, base)
     prefixes = [_Prefix(plan, key) for plan in plans]
     for prefix in prefixes:
         prefix.add(store, queries[~proved], np.flatnonzero(~proved))
@@ -184,7 +185,7 @@ def least_model(
                 table = prefix.table.select_origins(is_open)
                 for j, (lit, exists) in enumerate(prefix.rest):
                     if lit.key == key and not lit.is_comparison:
-                        calls.append(_call_tuples(table, lit, domain, expanded, (p, j), radix))
+                        calls.append(_call_tuples(table, lit, domain, expanded, (p, j), codec))
                     if not len(table):
                         break
                     table = extend(store, table, lit, exists, CALL_LIMIT)
@@ -196,7 +197,7 @@ def least_model(
                 grew = True
         new = _unique_rows(np.concatenate(calls)) if calls else queries[:0]
         if len(new):
-            new_keys = radix_keys(new, radix)
+            new_keys = codec.encode_rows(new)
             fresh = ~_sorted_member(new_keys, seen)
             if fresh.any():
                 grew = True
@@ -205,12 +206,11 @@ def least_model(
                 for prefix in prefixes:
                     prefix.add(store, added, added_ids)
                 seen = np.sort(np.concatenate([seen, new_keys[fresh]]))
-                arrival = np.concatenate([arrival, new_keys[fresh]])
                 queries = np.concatenate([queries, added])
                 proved = np.concatenate([proved, np.zeros(len(added), dtype=bool)])
         if not grew:
-            # In key order, whatever order the queries arrived in.
-            true = queries[proved][np.argsort(arrival[proved])]
+            # Sorted, whatever order the queries arrived in.
+            true = unique_rows(queries[proved])
             store.set_rows(key, true)
             return true
 
@@ -261,14 +261,14 @@ class _Prefix:
 
 def _sorted_member(keys: np.ndarray, sorted_keys: np.ndarray) -> np.ndarray:
     """`np.isin(keys, sorted_keys)` for sorted integer keys, by binary search."""
-    if sorted_keys.dtype.kind != "i" or not len(sorted_keys):
-        return np.isin(keys, sorted_keys)
+    if not len(sorted_keys):
+        return np.zeros(len(keys), dtype=bool)
     pos = np.searchsorted(sorted_keys, keys)
     np.minimum(pos, len(sorted_keys) - 1, out=pos)
     return sorted_keys[pos] == keys
 
 
-# Key spaces (radix ** width) small enough to deduplicate rows through a flag per key.
+# Key spaces small enough to deduplicate rows through a flag per key.
 _FLAGS_LIMIT = 1 << 22
 
 
@@ -279,17 +279,13 @@ def _unique_rows(rows: np.ndarray) -> np.ndarray:
     width = rows.shape[1]
     if not len(rows) or not width or int(rows.min()) < 0:
         return unique_rows(rows)
-    radix = int(rows.max()) + 1
-    if radix**width > _FLAGS_LIMIT or len(rows) * 4 < radix**width:
+    codec = RowCodec.for_rows(rows)
+    space = codec.space
+    if space is None or space > _FLAGS_LIMIT or len(rows) * 4 < space:
         return unique_rows(rows)
-    keys = radix_keys(rows, radix)
-    flags = np.zeros(radix**width, dtype=bool)
-    flags[keys] = True
-    keys = np.flatnonzero(flags)
-    out = np.empty((len(keys), width), dtype=np.int64)
-    for c in reversed(range(width)):
-        keys, out[:, c] = np.divmod(keys, radix)
-    return out
+    flags = np.zeros(space, dtype=bool)
+    flags[codec.encode_rows(rows)] = True
+    return codec.decode(np.flatnonzero(flags), order="C")
 
 
 def _active_domain(store: Store, tuples: np.ndarray) -> np.ndarray:
@@ -305,7 +301,7 @@ def _call_tuples(
     domain: np.ndarray,
     expanded: dict[tuple[int, int], np.ndarray],
     where: tuple[int, int],
-    radix: int,
+    codec: RowCodec,
 ) -> np.ndarray:
     """The recursive call's argument tuples; unbound arguments range over the domain.
 
@@ -327,7 +323,7 @@ def _call_tuples(
             f"argument(s) over {len(domain)} constants for {len(base)} calls: too many to "
             "evaluate; bind them by an earlier literal"
         )
-    keys = radix_keys(base, radix)
+    keys = codec.encode_rows(base)
     done = expanded.get(where)
     if done is not None:
         fresh = ~_sorted_member(keys, done)

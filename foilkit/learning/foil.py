@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import FoilkitError, TaskError
 from ..estimator import Estimator
 from ..facts.bindings import Lit, Store, body_covers, covered_examples
-from ..facts.keysets import row_keys
+from ..facts.keysets import rows_in
 from . import mdl
 from .candidates import without_literal
 from .clauses import clause_from_lits
@@ -402,7 +402,7 @@ class Covering:
             # pass looks up the positives alone, as FOIL does.
             return base
         negatives = problem.examples[~problem.is_pos]
-        return derived[~np.isin(row_keys(derived), row_keys(negatives))]
+        return derived[~rows_in(derived, negatives)]
 
     def _theory_cost(self, problem: Problem, clauses: list[Clause], grow) -> tuple:
         """How a theory compares: by encoding length under its own semantics (a recursive

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import TaskError
 from ..facts.bindings import Store
 from ..facts.factbase import FactBase, unique_values
-from ..facts.keysets import row_keys
+from ..facts.keysets import RowCodec, rows_in
 
 Key = tuple[str, int]
 EXAMPLE = "$example"
@@ -279,11 +279,10 @@ def closed_world_negatives(
     """Every tuple over the head's type domains that is not positive, sampled to `limit`."""
     sizes = [len(d) for d in domains]
     total = int(np.prod(sizes, dtype=np.float64)) if sizes else 1
-    pos_codes = row_keys(pos)
     if total <= max(limit, 1) * 2:
         grids = np.meshgrid(*domains, indexing="ij")
         every = np.stack([g.ravel() for g in grids], axis=1).astype(np.int64)
-        keep = ~np.isin(row_keys(every), pos_codes)
+        keep = ~rows_in(every, pos)
         out = every[keep]
         if len(out) > limit:
             rng = np.random.default_rng(seed)
@@ -293,7 +292,7 @@ def closed_world_negatives(
     found = np.empty((0, len(domains)), dtype=np.int64)
     while len(found) < limit:
         draw = np.stack([d[rng.integers(0, len(d), size=2 * limit)] for d in domains], axis=1)
-        found = np.concatenate([found, draw[~np.isin(row_keys(draw), pos_codes)]])
-        _, first = np.unique(row_keys(found), return_index=True)
+        found = np.concatenate([found, draw[~rows_in(draw, pos)]])
+        _, first = np.unique(RowCodec.for_rows(found).encode_rows(found), return_index=True)
         found = found[np.sort(first)]
     return found[:limit]

@@ -1,7 +1,7 @@
 """Before/after benchmark of the relational kernel: two source trees measured in one run.
 
-    python -m bench.kernel --before ../s7-kernel-base [--rounds 3] [--only qs44 andersen]
-                           [--out bench/results/kernel.md]
+    python -m bench.kernel --before ../s7-kernel-base [--after .] [--rounds 3]
+                           [--only qs44 andersen] [--out bench/results/kernel.md]
 
 Issue 17's guard rail is "no FOIL or Datalog workload slower by more than 10%,
 CPU medians measured in one run". Changes to the kernel (binding tables,
@@ -174,7 +174,10 @@ def main(argv: list[str] | None = None) -> int:
     trees = {"before": args.before.resolve(), "after": args.after.resolve()}
     results = measure(trees, names, args.rounds, args.data)
     shown = ["python -m bench.kernel", "--before", os.path.relpath(trees["before"], ROOT),
-             "--rounds", str(args.rounds)] + (["--only", *args.only] if args.only else [])
+             "--rounds", str(args.rounds)]
+    if trees["after"] != ROOT:
+        shown += ["--after", os.path.relpath(trees["after"], ROOT)]
+    shown += ["--only", *args.only] if args.only else []
     text = report(results, " ".join(shown), started,
                   {side: _commit(tree) for side, tree in trees.items()})
     print(text)

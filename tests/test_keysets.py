@@ -136,3 +136,14 @@ def test_rows_in_matches_python_sets(top):
     known = {tuple(r) for r in among.tolist()}
     assert RowCodec.for_rows(rows, among).decodable == (top < 1 << 20)
     assert keysets.rows_in(rows, among).tolist() == [tuple(r) in known for r in rows.tolist()]
+
+
+def test_exact_codec_packs_in_the_radix_itself():
+    codec = RowCodec(3, 100, exact=True)
+    assert codec.radix == 100 and codec.space == 100**3 and codec.space_below(70) == 70 * 100**2
+    rows = np.random.default_rng(7).integers(0, 100, size=(500, 3))
+    keys = codec.encode_rows(rows)
+    assert keys.tolist() == (rows[:, 0] * 10_000 + rows[:, 1] * 100 + rows[:, 2]).tolist()
+    assert (codec.decode(keys) == rows).all()
+    # Too wide for one key in the exact radix: the power-of-two codec, interned prefixes.
+    assert not RowCodec(6, 1 << 20, exact=True).exact

@@ -125,7 +125,8 @@ class Probe:
         self.dense = None
         self.space = 0
         self.probed = 0
-        self.codec = RowCodec(len(bound), radix)
+        # Exact: the dense tables below span radix**len(bound) keys, not a power of two.
+        self.codec = RowCodec(len(bound), radix, exact=True)
         if not bound:
             self.order = np.arange(len(rows))
             self.keys = self.starts = self.counts = np.empty(0, dtype=np.int64)

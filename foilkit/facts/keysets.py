@@ -363,6 +363,9 @@ class RowCodec:
     unpacked with shifts. Rows whose radix**arity fits in 62 bits get a
     positional (decodable) key; wider rows are folded group by group through
     interned prefixes. A row of one column is keyed by its id, whatever the radix.
+    With `exact`, positional keys use the radix itself (multiplied in, divided
+    out): a key space up to 2**arity times smaller, for direct-address tables
+    over it.
 
         >>> import numpy as np
         >>> codec = RowCodec(2, 10)
@@ -371,7 +374,7 @@ class RowCodec:
         (16, [19, 36], [[1, 3], [2, 4]])
     """
 
-    def __init__(self, arity: int, radix: int) -> None:
+    def __init__(self, arity: int, radix: int, exact: bool = False) -> None:
         self.arity = arity
         self.bits = max(1, int(radix - 1).bit_length())
         self.radix = 1 << self.bits
@@ -390,6 +393,10 @@ class RowCodec:
         self.positional = len(groups) <= 1
         # Shift of each column inside a positional key (first column highest).
         self._shifts = [self.bits * (arity - 1 - c) for c in range(arity)]
+        self.exact = exact and arity > 1 and radix**arity < (1 << _KEY_BITS)
+        if self.exact:
+            self.radix = radix
+            self.groups, self._interners, self.positional = [list(range(arity))], [], True
 
     @property
     def decodable(self) -> bool:
@@ -398,7 +405,9 @@ class RowCodec:
     @property
     def space(self) -> int | None:
         """Number of possible keys, None when keys are interned (not positional)."""
-        return 1 << (self.bits * self.arity) if self.decodable else None
+        if not self.decodable:
+            return None
+        return self.radix**self.arity if self.exact else 1 << (self.bits * self.arity)
 
     def space_below(self, top: int) -> int | None:
         """Number of possible keys of rows whose ids are below `top` (at most the
@@ -406,18 +415,27 @@ class RowCodec:
         `top` values."""
         if not self.decodable:
             return None
+        if self.exact:
+            return top * self.radix ** (self.arity - 1)
         return top << (self.bits * (self.arity - 1)) if self.arity else 1
 
     @classmethod
-    def for_rows(cls, *arrays: np.ndarray) -> RowCodec:
+    def for_rows(cls, *arrays: np.ndarray, exact: bool = False) -> RowCodec:
         """A codec for the rows of every one of `arrays` (2-D, one width, ids >= 0)."""
         top = max((int(a.max()) for a in arrays if a.size), default=0)
-        return cls(arrays[0].shape[1], top + 1)
+        return cls(arrays[0].shape[1], top + 1, exact)
 
     def encode(self, cols, insert: bool = True) -> np.ndarray:
         """Keys for the rows given column by column; -1 for rows unseen when not `insert`."""
         if not self.groups:
             return np.zeros(len(cols[0]) if len(cols) else 1, dtype=np.int64)
+        if self.exact:
+            acc = np.multiply(cols[0], self.radix, dtype=np.int64)
+            for c in range(1, self.arity):
+                acc += cols[c]
+                if c < self.arity - 1:
+                    acc *= self.radix
+            return acc
         if self.positional and self.arity > 1:
             shifts = self._shifts
             acc = np.left_shift(cols[0], shifts[0])
@@ -463,6 +481,14 @@ class RowCodec:
         if not self.positional:
             raise ValueError("interned row keys cannot be decoded")
         out = np.empty((len(keys), self.arity), dtype=np.int64, order=order)
+        if self.exact:
+            rest = keys
+            for c in range(self.arity - 1, 0, -1):
+                higher = rest // self.radix
+                np.subtract(rest, higher * self.radix, out=out[:, c])
+                rest = higher
+            out[:, 0] = rest
+            return out
         mask = self.radix - 1
         for c, shift in enumerate(self._shifts):
             if c == 0:

@@ -279,7 +279,7 @@ def _unique_rows(rows: np.ndarray) -> np.ndarray:
     width = rows.shape[1]
     if not len(rows) or not width or int(rows.min()) < 0:
         return unique_rows(rows)
-    codec = RowCodec.for_rows(rows)
+    codec = RowCodec.for_rows(rows, exact=True)
     space = codec.space
     if space is None or space > _FLAGS_LIMIT or len(rows) * 4 < space:
         return unique_rows(rows)

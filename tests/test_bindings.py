@@ -10,8 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from foilkit.facts import bindings, keysets
-from foilkit.facts.bindings import Lit, Store, Table, covered_examples, extend, extension_counts
+from foilkit.facts.bindings import Lit, Store, covered_examples, extend, extension_counts
 from foilkit.facts.factbase import FactBase
+from foilkit.facts.joins import Table
 
 
 def naive(rel: set[tuple], rows: list[tuple], lit: Lit, negated: bool = False) -> list[tuple]:
@@ -93,7 +94,7 @@ def test_key_folds_through_interned_prefixes_when_the_radix_overflows(monkeypatc
     rows = [f[:3] for f in facts]
     table = Table.start(store.intern(rows, 3))
     lit = Lit("q", (0, 1, 2, 3))
-    assert not store.probe(lit.key, (0, 1, 2), ()).codec.positional
+    assert not store.index(lit.key, (0, 1, 2), ()).codec.positional
     assert table_rows(store, extend(store, table, lit)) == sorted(naive(set(facts[::3]), rows, lit))
 
 

@@ -7,7 +7,8 @@ import pytest
 
 from foilkit import FOIL, Task, Theory
 from foilkit.datalog.prolog import PrologWarning
-from foilkit.facts.bindings import Lit, Store, Table, extend, extension_counts
+from foilkit.facts.bindings import Lit, Store, extend, extension_counts
+from foilkit.facts.joins import Table
 from foilkit.language.parser import parse_term
 from foilkit.language.terms import ground_value
 from tests.prolog_support import require_prolog

@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 
 from foilkit import FoilkitError, evaluate, parse_program
-from foilkit.facts.bindings import Lit, Store, Table, extend, extension_counts
+from foilkit.facts.bindings import Lit, Store, extend, extension_counts
 from foilkit.facts.factbase import FactBase
+from foilkit.facts.joins import Table
 from foilkit.facts.keysets import rows_in
 from foilkit.learning.fixpoint import least_model
 from foilkit.learning.theory import _compile
@@ -107,23 +108,6 @@ def test_fixpoint_too_costly_to_evaluate_raises_instead_of_exhausting_memory(mon
     queries = store.intern([(a, b) for a in nodes for b in nodes], 2)
     with pytest.raises(FoilkitError, match="over the limit"):
         least_model(plans, ("path", 2), store, queries)
-
-
-def test_probe_answers_the_same_before_and_after_it_turns_dense():
-    bk, nodes = random_graph(3, nodes=40, edges=120)
-    store = Store(bk)
-    lit = Lit("edge", (0, 1))
-    # Few rows per lookup, against a key space of about 40 x 40: dense only after a while.
-    table = Table.start(store.intern([(a, b) for a in nodes[:4] for b in nodes[:5]], 2))
-    first = extension_counts(store, table, lit)
-    probe = store.probe(("edge", 2), (0, 1), ())
-    was_dense = probe.dense is not None
-    for _ in range(200):
-        assert np.array_equal(extension_counts(store, table, lit), first)
-    assert not was_dense and probe.dense is not None
-    edges = {tuple(r) for r in bk.relation("edge", 2).tolist()}
-    expected = [int((a, b) in edges) for a, b in zip(*table.cols, strict=True)]
-    assert first.tolist() == expected
 
 
 # -- candidate enumeration and scoring against the literal-by-literal reference ----------

@@ -7,7 +7,7 @@ never asked are sent to the engine in one batch, every answer comes back as a
 row (inputs and outputs interned in the fact base's symbol table), and the
 rows stay cached for the rest of the run. The binding tables then join
 against the cached rows like against any stored relation
-(`bindings.Store.probe` hands out an `ExternalProbe` for such a key).
+(`bindings.Store.index` hands out an `ExternalIndex` for such a key).
 
 Which arguments are sent: the predicate's declared inputs (Popper's
 `direction(p,(in,out))`) when the literal binds them all, otherwise every
@@ -20,8 +20,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..facts.bindings import Probe
+from ..facts.bindings import relation_index
 from ..facts.factbase import SymbolTable, unique_rows
+from ..facts.joins import KeyedIndex
 
 Key = tuple[str, int]
 
@@ -89,60 +90,56 @@ class ExternalRelation:
             self.rows = unique_rows([self.rows, new])
             self.version += 1
 
-    def probe(self, bound: tuple[int, ...], same: tuple[tuple[int, int], ...], radix: int):
-        return ExternalProbe(self, bound, same, radix)
+    def index(self, bound: tuple[int, ...], same: tuple[tuple[int, int], ...]):
+        return ExternalIndex(self, bound, same)
 
 
-class ExternalProbe:
-    """What `bindings.Probe` offers, over an external relation fetched as it is probed."""
+class ExternalIndex:
+    """What a `bindings.relation_index` offers the binding tables, over an external
+    relation fetched as it is probed."""
 
     def __init__(
         self,
         relation: ExternalRelation,
         bound: tuple[int, ...],
         same: tuple[tuple[int, int], ...],
-        radix: int,
     ) -> None:
         self.relation = relation
         self.bound = bound
         self.same = same
-        self._inner: Probe | None = None
+        self._inner: KeyedIndex | None = None
         self._built = (-1, -1)
         if not bound:
             relation.fetch(relation.pattern(()), [])
-            self._settle(radix)
+            self._settle()
 
-    def _settle(self, radix: int) -> Probe:
+    def _settle(self) -> KeyedIndex:
         relation = self.relation
+        # The store's radix: every id its tables hold is below it.
+        radix = len(relation.symbols) + 1
         if self._inner is None or self._built != (relation.version, radix):
             rows = relation.rows
-            for i, j in self.same:
-                rows = rows[rows[:, i] == rows[:, j]]
             if self.bound:
                 # Values interned by this very fetch cannot match a row of the table.
                 rows = rows[(rows[:, list(self.bound)] < radix).all(axis=1)]
-            self._inner = Probe(rows, self.bound, radix)
+            self._inner = relation_index(rows, self.bound, self.same, radix)
             self._built = (relation.version, radix)
         return self._inner
 
-    def _fetched(self, cols: Sequence[np.ndarray], radix: int) -> Probe:
+    def _fetched(self, cols: Sequence[np.ndarray]) -> KeyedIndex:
         pattern = self.relation.pattern(self.bound)
         self.relation.fetch(pattern, [cols[self.bound.index(p)] for p in pattern])
-        return self._settle(radix)
+        return self._settle()
 
-    def count(self, cols: Sequence[np.ndarray], radix: int) -> np.ndarray:
-        return self._fetched(cols, radix).count(cols, radix)
+    def match_counts(self, cols: Sequence[np.ndarray], n: int) -> np.ndarray:
+        return self._fetched(cols).match_counts(cols, n)
 
-    def lookup(self, cols: Sequence[np.ndarray], radix: int) -> tuple[np.ndarray, np.ndarray]:
-        return self._fetched(cols, radix).lookup(cols, radix)
-
-    @property
-    def rows(self) -> np.ndarray:
-        return self._inner.rows
+    def matches(self, cols: Sequence[np.ndarray], n: int, wanted: Sequence[bool]):
+        return self._fetched(cols).matches(cols, n, wanted)
 
     @property
-    def order(self) -> np.ndarray:
-        return self._inner.order
+    def size(self) -> int:
+        return self._inner.size
 
 
 def covers_in_prolog(clauses, target: Key, store, tuples: np.ndarray) -> np.ndarray:

@@ -1,15 +1,15 @@
 """Binding tables: FOIL's tuple sets as numpy columns, joined literal by literal.
 
-A `Table` holds one row per partial binding of the clause variables
-0..width-1 (one int64 column per variable, values are symbol ids) and, per
-row, the index of the example it extends (`origin`). Adding a body literal
+A `Table` (the kernel's, `joins.Table`) holds one row per partial binding of
+the clause variables 0..width-1 (one int64 column per variable, values are
+symbol ids) and, per row, the index of the example it extends (`origin`). Adding a body literal
 is a vectorised join of the table against the literal's relation:
 
-- the bound argument positions of the relation are encoded into one integer
-  key per row by `RowCodec`, sorted once per (relation, bound positions) and
-  cached;
-- the table's bound columns are encoded the same way and looked up with one
-  `searchsorted`, which gives each row's number of matching facts.
+- the relation is indexed on the literal's bound argument positions by the
+  Datalog engine's `KeyedIndex` (a static one: built once per relation and
+  bound positions, then cached);
+- the table's bound columns are looked up in it, which gives each row's number
+  of matching facts.
 
 Those counts are all FOIL's gain needs, so candidate literals are scored
 without materialising their extensions; `extend` builds the new table only
@@ -35,14 +35,10 @@ import numpy as np
 
 from ..errors import FoilkitError
 from .factbase import FactBase, unique_rows
-from .keysets import RowCodec
+from .joins import KeyedIndex, Pattern, Table
 
 Key = tuple[str, int]
 COMPARE_OPS = ("=", "\\=", "<", "=<", ">", ">=")
-# Largest key space given a direct-address table (two int32 arrays of this length).
-_DENSE_LIMIT = 1 << 23
-# Looked-up rows, times this, that pay for filling a direct-address table of the key space.
-_DENSE_PAYBACK = 4
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,118 +76,15 @@ class Lit:
         return len({a for a in self.args if a >= width})
 
 
-class Table:
-    """Partial bindings: `cols[v][i]` is variable v's symbol id in row i."""
-
-    __slots__ = ("cols", "origin")
-
-    def __init__(self, cols: Sequence[np.ndarray], origin: np.ndarray) -> None:
-        self.cols = list(cols)
-        self.origin = origin
-
-    @classmethod
-    def start(cls, tuples: np.ndarray) -> Table:
-        """One row per example tuple (an (n, k) id array); origin is the row number."""
-        tuples = np.asarray(tuples, dtype=np.int64)
-        if tuples.ndim != 2:
-            tuples = tuples.reshape(len(tuples), -1)
-        return cls([tuples[:, i].copy() for i in range(tuples.shape[1])], np.arange(len(tuples)))
-
-    @property
-    def width(self) -> int:
-        return len(self.cols)
-
-    def __len__(self) -> int:
-        return len(self.origin)
-
-    def take(self, rows: np.ndarray) -> Table:
-        """The table restricted to `rows` (indices or a boolean mask)."""
-        return Table([c[rows] for c in self.cols], self.origin[rows])
-
-    def select_origins(self, keep: np.ndarray) -> Table:
-        """Rows whose example is flagged in the boolean array `keep` (per example)."""
-        return self.take(keep[self.origin])
-
-
-class Probe:
-    """One relation sorted on the integer key (`RowCodec`) of some argument positions."""
-
-    __slots__ = ("rows", "order", "keys", "starts", "counts", "codec", "bound", "dense",
-                 "space", "probed")
-
-    def __init__(self, rows: np.ndarray, bound: tuple[int, ...], radix: int) -> None:
-        self.rows = rows
-        self.bound = bound
-        self.dense = None
-        self.space = 0
-        self.probed = 0
-        # Exact: the dense tables below span radix**len(bound) keys, not a power of two.
-        self.codec = RowCodec(len(bound), radix, exact=True)
-        if not bound:
-            self.order = np.arange(len(rows))
-            self.keys = self.starts = self.counts = np.empty(0, dtype=np.int64)
-            return
-        keys = self.codec.encode([rows[:, p] for p in bound])
-        self.order = np.argsort(keys, kind="stable")
-        sorted_keys = keys[self.order]
-        if len(sorted_keys):
-            first = np.ones(len(sorted_keys), dtype=bool)
-            first[1:] = sorted_keys[1:] != sorted_keys[:-1]
-            self.starts = np.flatnonzero(first)
-            self.keys = sorted_keys[self.starts]
-            self.counts = np.diff(np.append(self.starts, len(sorted_keys)))
-        else:
-            self.starts = self.keys = self.counts = np.empty(0, dtype=np.int64)
-        space = self.codec.space_below(radix)
-        if space is not None and space <= _DENSE_LIMIT and len(rows) < (1 << 31):
-            self.space = space
-
-    def _densify(self) -> None:
-        counts = np.zeros(self.space, dtype=np.int32)
-        starts = np.zeros(self.space, dtype=np.int32)
-        counts[self.keys] = self.counts
-        starts[self.keys] = self.starts
-        self.dense = (counts, starts)
-
-    def _keys(self, cols: Sequence[np.ndarray], radix: int) -> np.ndarray:
-        # The table's ids are below the radix; rows with an interned prefix that no
-        # fact has get -1, which matches no key.
-        keys = self.codec.lookup_keys(cols)
-        # A direct-address table replaces the binary search once enough rows have been
-        # looked up to pay for filling it (a relation the learner keeps replacing,
-        # such as the target's, seldom gets there).
-        if self.dense is None and self.space:
-            self.probed += keys.size
-            if self.probed * _DENSE_PAYBACK >= self.space:
-                self._densify()
-        return keys
-
-    def count(self, cols: Sequence[np.ndarray], radix: int) -> np.ndarray:
-        """How many facts match each table row (int32 or int64)."""
-        keys = self._keys(cols, radix)
-        if self.dense is not None:
-            return self.dense[0][keys]
-        if not len(self.keys):
-            return np.zeros(keys.shape, dtype=np.int64)
-        pos = np.searchsorted(self.keys, keys)
-        np.minimum(pos, len(self.keys) - 1, out=pos)
-        return np.where(self.keys[pos] == keys, self.counts[pos], 0)
-
-    def lookup(self, cols: Sequence[np.ndarray], radix: int) -> tuple[np.ndarray, np.ndarray]:
-        """(count, first sorted position) of the facts matching each table row."""
-        keys = self._keys(cols, radix)
-        if self.dense is not None:
-            return (
-                self.dense[0][keys].astype(np.int64, copy=False),
-                self.dense[1][keys].astype(np.int64, copy=False),
-            )
-        if not len(self.keys):
-            zero = np.zeros(keys.shape, dtype=np.int64)
-            return zero, zero
-        pos = np.searchsorted(self.keys, keys)
-        np.minimum(pos, len(self.keys) - 1, out=pos)
-        found = self.keys[pos] == keys
-        return np.where(found, self.counts[pos], 0), self.starts[pos]
+def relation_index(
+    rows: np.ndarray, bound: tuple[int, ...], same: tuple[tuple[int, int], ...], radix: int
+) -> KeyedIndex:
+    """A relation's rows with the `same` position pairs equal, keyed on the `bound`
+    positions (the other positions are the index's output columns)."""
+    out = tuple(p for p in range(rows.shape[1]) if p not in bound)
+    index = KeyedIndex(Pattern(same=same, keys=bound, out=out), radix, static=True)
+    index.extend(rows)
+    return index
 
 
 class Store:
@@ -205,7 +98,7 @@ class Store:
         self.facts = facts
         self.symbols = facts.symbols
         self._override: dict[Key, np.ndarray] = {}
-        self._probes: dict[tuple, Probe] = {}
+        self._indexes: dict[tuple, KeyedIndex] = {}
         # body_covers results by (examples, body): the learner asks again and again
         # about the clauses it is not changing while it prunes a theory.
         self._covers: dict[tuple, np.ndarray] = {}
@@ -231,26 +124,25 @@ class Store:
 
     def set_rows(self, key: Key, rows: np.ndarray) -> None:
         self._override[key] = np.asarray(rows, dtype=np.int64).reshape(-1, key[1])
-        self._probes = {k: v for k, v in self._probes.items() if k[0] != key}
+        self._indexes = {k: v for k, v in self._indexes.items() if k[0] != key}
         self._covers = {
             k: v for k, v in self._covers.items()
             if not any(lit.key == key and not lit.is_comparison for lit in k[0])
         }
 
-    def probe(self, key: Key, bound: tuple[int, ...], same: tuple[tuple[int, int], ...]):
-        """The relation sorted on `bound` positions, rows filtered to `same` pairs equal."""
+    def index(self, key: Key, bound: tuple[int, ...], same: tuple[tuple[int, int], ...]):
+        """The relation keyed on `bound` positions, rows filtered to `same` pairs equal
+        (`relation_index`, built once per radix)."""
         cache_key = (key, bound, same, self.radix)
-        probe = self._probes.get(cache_key)
+        index = self._indexes.get(cache_key)
         external = self.facts.externals.get(key) if key not in self._override else None
-        if probe is None and external is not None:
+        if index is None and external is not None:
             # Rows an outside engine computes as they are probed (foilkit/datalog/external.py).
-            probe = self._probes[cache_key] = external.probe(bound, same, self.radix)
-        elif probe is None:
-            rows = self.rows(key)
-            for i, j in same:
-                rows = rows[rows[:, i] == rows[:, j]]
-            probe = self._probes[cache_key] = Probe(rows, bound, self.radix)
-        return probe
+            index = self._indexes[cache_key] = external.index(bound, same)
+        elif index is None:
+            index = relation_index(self.rows(key), bound, same, self.radix)
+            self._indexes[cache_key] = index
+        return index
 
     def numeric(self, ids: np.ndarray) -> np.ndarray:
         return self.symbols.numeric[ids]
@@ -315,11 +207,11 @@ def extension_counts(store: Store, table: Table, lit: Lit) -> np.ndarray:
         mask = _compare(store, table, lit)
         return (~mask if lit.negated else mask).astype(np.int64)
     bound, bound_cols, free, same = _layout(lit, width)
-    probe = store.probe(lit.key, bound, same)
+    index = store.index(lit.key, bound, same)
     if not bound:
-        counts = np.full(len(table), len(probe.rows), dtype=np.int64)
+        counts = np.full(len(table), index.size, dtype=np.int64)
     else:
-        counts = probe.count([table.cols[c] for c in bound_cols], store.radix)
+        counts = index.match_counts([table.cols[c] for c in bound_cols], len(table))
     if lit.negated:
         return (counts == 0).astype(np.int64)
     return counts.astype(np.int64, copy=False)
@@ -340,22 +232,22 @@ def iter_batch_counts(
     counts)` with counts an (m, n) array; chunks keep m * n under a fixed
     number of cells.
     """
-    probe = store.probe(key, bound, ())
+    index = store.index(key, bound, ())
     n = cols.shape[1]
     step = max(1, BATCH_CELLS // max(n, 1))
     if len(bound) == 1:
         # Each literal looks up one of the table's columns: look each column used up once.
         used, where = np.unique(feeds[:, 0], return_inverse=True)
-        by_var = probe.count([cols[used]], store.radix)
+        by_var = index.match_counts([cols[used]], len(used))
         for lo in range(0, len(feeds), step):
             yield slice(lo, min(lo + step, len(feeds))), by_var[where[lo : lo + step]]
         return
     for lo in range(0, len(feeds), step):
         part = feeds[lo : lo + step]
         if not bound:
-            counts = np.full((len(part), n), len(probe.rows), dtype=np.int64)
+            counts = np.full((len(part), n), index.size, dtype=np.int64)
         else:
-            counts = probe.count([cols[part[:, j]] for j in range(len(bound))], store.radix)
+            counts = index.match_counts([cols[part[:, j]] for j in range(len(bound))], len(part))
         yield slice(lo, lo + len(part)), counts
 
 
@@ -393,7 +285,7 @@ def extend(
         if _unbound_comparison(lit, width):
             if lit.pred != "=" or lit.negated:
                 raise ValueError(f"comparison {lit} needs its variables bound")
-            out = Table(table.cols, table.origin)
+            out = Table(table.cols, len(table), table.origin)
             if len(lit.args) == 1:
                 ident = store.symbols.intern(lit.const)
                 out.cols.append(np.full(len(table), ident, dtype=np.int64))
@@ -404,14 +296,13 @@ def extend(
         mask = _compare(store, table, lit)
         return table.take(~mask if lit.negated else mask)
     bound, bound_cols, free, same = _layout(lit, width)
-    probe = store.probe(lit.key, bound, same)
-    if not bound:
-        counts = np.full(len(table), len(probe.rows), dtype=np.int64)
-        lo = np.zeros(len(table), dtype=np.int64)
-        starts = np.zeros(len(table), dtype=np.int64)
-    else:
-        counts, lo = probe.lookup([table.cols[c] for c in bound_cols], store.radix)
-        starts = lo
+    index = store.index(lit.key, bound, same)
+    cols = [table.cols[c] for c in bound_cols]
+    if lit.negated or exists or max_rows is not None:
+        counts = (
+            index.match_counts(cols, len(table)) if bound
+            else np.full(len(table), index.size, dtype=np.int64)
+        )
     if lit.negated:
         return table.take(counts == 0)
     if exists:
@@ -423,15 +314,12 @@ def extend(
             f"literal {lit.pred}/{len(lit.args)} would join {len(table)} bindings into "
             f"{int(counts.sum())} rows, over the limit of {max_rows}"
         )
-    rows = np.repeat(np.arange(len(table)), counts)
-    if not free:
-        return table.take(rows)
-    # Row i's k-th extension is fact starts[i] + k; k counts up from each row's first.
-    first = np.repeat(starts - (np.cumsum(counts) - counts), counts)
-    facts = probe.order[first + np.arange(len(rows))]
+    # The index's output columns are the positions not bound, in order.
+    outputs = [p for p in range(len(lit.args)) if p not in bound]
+    rows, found = index.matches(cols, len(table), [p in free for p in outputs])
     out = table.take(rows)
     for pos in free:
-        out.cols.append(probe.rows[facts, pos])
+        out.cols.append(found[outputs.index(pos)])
     return out
 
 
@@ -470,7 +358,7 @@ def _distinct_bindings(table: Table, needed: list[int]) -> Table:
     cols = [np.full(len(rows), -1, dtype=np.int64) for _ in range(table.width)]
     for i, v in enumerate(needed):
         cols[v] = rows[:, i + 1]
-    return Table(cols, rows[:, 0])
+    return Table(cols, len(rows), rows[:, 0])
 
 
 def body_covers(store: Store, tuples: np.ndarray, body: Sequence[Lit]) -> np.ndarray:

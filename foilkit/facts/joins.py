@@ -1,12 +1,14 @@
 """Binding tables and the vectorised joins that extend them.
 
-A `Table` holds one column of constant ids per bound variable and one row per
-partial binding of a rule body. Joining it with a relation looks up each row's
-key (the bound arguments, packed into one int64 by `RowCodec`) in a
-`KeyedIndex`: the relation's matching rows sorted by key, probed with
-`searchsorted`. The index grows by sorted runs merged in a geometric
-(log-structured) pattern, so a relation that gains a delta per iteration is
-never re-sorted whole.
+This is the kernel under both the Datalog engine and the learner. A `Table`
+holds one column of constant ids per bound variable and one row per partial
+binding of a rule body (a FOIL binding table also the example of each row).
+Joining it with a relation looks up each row's key (the bound arguments,
+packed into one int64 by `RowCodec`) in a `KeyedIndex`: the relation's
+matching rows sorted by key, probed through direct-address tables where the
+key range is small, else by binary search. The index grows by sorted runs
+merged in a geometric (log-structured) pattern, so a relation that gains a
+delta per iteration is never re-sorted whole.
 
     >>> import numpy as np
     >>> edge = np.array([[1, 2], [2, 3], [2, 4]])
@@ -29,38 +31,74 @@ from .keysets import RowCodec
 
 _EMPTY = np.empty(0, dtype=np.int64)
 _CSR_MIN = 1 << 16
+#: Largest key space a static index fills direct-address tables for (4-8 bytes a key).
+_DENSE_LIMIT = 1 << 23
+#: Keys looked up, times this, that pay for filling direct-address tables of the space.
+_DENSE_PAYBACK = 4
 #: The probe key of a table row that no indexed row can match (above every key).
 _NO_MATCH = np.iinfo(np.int64).max
 
 
 class Table:
-    """Columns of ids, one per bound variable slot, all of length `n`.
+    """Bindings: `cols[v][i]` is variable slot v's constant id in row i, for `n` rows;
+    optionally `origin[i]`, the example row i extends (FOIL's binding tables carry
+    it, the Datalog engine's do not).
 
     A slot no later step reads holds None: joins do not carry dead columns.
     """
 
-    __slots__ = ("cols", "n")
+    __slots__ = ("cols", "n", "origin")
 
-    def __init__(self, cols: list[np.ndarray], n: int) -> None:
-        self.cols = cols
+    def __init__(
+        self, cols: Sequence[np.ndarray | None], n: int, origin: np.ndarray | None = None
+    ) -> None:
+        self.cols = list(cols)
         self.n = n
+        self.origin = origin
 
     @classmethod
     def unit(cls) -> Table:
         """One empty binding: the table before any literal."""
         return cls([], 1)
 
+    @classmethod
+    def start(cls, tuples: np.ndarray) -> Table:
+        """One row per example tuple (an (n, k) id array); origin is the row number."""
+        tuples = np.asarray(tuples, dtype=np.int64)
+        if tuples.ndim != 2:
+            tuples = tuples.reshape(len(tuples), -1)
+        n = len(tuples)
+        return cls([tuples[:, i].copy() for i in range(tuples.shape[1])], n, np.arange(n))
+
+    @property
+    def width(self) -> int:
+        return len(self.cols)
+
+    def __len__(self) -> int:
+        return self.n
+
     def take(self, rows: np.ndarray) -> Table:
-        return Table([None if c is None else c[rows] for c in self.cols], len(rows))
+        """The table restricted to `rows` (indices or a boolean mask)."""
+        cols = [None if c is None else c[rows] for c in self.cols]
+        if self.origin is not None:
+            origin = self.origin[rows]
+            return Table(cols, len(origin), origin)
+        return Table(cols, int(np.count_nonzero(rows)) if rows.dtype == bool else len(rows))
 
     def slice(self, start: int, stop: int) -> Table:
         """Rows `start:stop` (views, no copy)."""
-        return Table([None if c is None else c[start:stop] for c in self.cols], stop - start)
+        origin = None if self.origin is None else self.origin[start:stop]
+        return Table([None if c is None else c[start:stop] for c in self.cols], stop - start,
+                     origin)
 
     def keep(self, mask: np.ndarray) -> Table:
         if mask.all():
             return self
         return self.take(np.flatnonzero(mask))
+
+    def select_origins(self, keep: np.ndarray) -> Table:
+        """Rows whose example is flagged in the boolean array `keep` (per example)."""
+        return self.take(keep[self.origin])
 
 
 class Pattern:
@@ -106,21 +144,35 @@ class Pattern:
 
 
 class _Run:
-    """Keys in sorted order with the matching rows' output columns; small dense key
-    ranges also get direct offsets (CSR) instead of binary search, and then the
-    sorted keys themselves are not kept (the offsets say them)."""
+    """Keys in sorted order with the matching rows' output columns.
 
-    __slots__ = ("keys", "size", "cols", "offsets", "distinct", "most", "where", "_lo", "_hi")
+    Small key ranges get direct-address tables (each key's first position and
+    row count, or for distinct keys its position) instead of binary search, and
+    then the sorted keys themselves are not kept (the tables say them). A run
+    given a key `space` gets them over the whole space once enough keys have
+    been looked up to pay for filling them: the learner probes one relation
+    again and again, many times its size.
+    """
+
+    __slots__ = ("keys", "size", "cols", "distinct", "most", "where", "lo", "count", "space",
+                 "probed")
 
     def __init__(
-        self, keys: np.ndarray, cols: Sequence[np.ndarray], presorted: bool = False, span: int = 0
+        self,
+        keys: np.ndarray,
+        cols: Sequence[np.ndarray],
+        presorted: bool = False,
+        span: int = 0,
+        space: int = 0,
+        stable: bool = False,
     ) -> None:
         if presorted:
             self.cols = list(cols)
         else:
-            # The unstable (SIMD) sort is the fastest: the order among equal keys means
-            # nothing here.
-            order = np.argsort(keys)
+            # The unstable (SIMD) sort is the fastest where the order among equal keys
+            # means nothing; `stable` keeps the rows' order (the learner's binding tables
+            # list a row's extensions in the relation's order).
+            order = np.argsort(keys, kind="stable" if stable else None)
             keys = keys[order]
             self.cols = [c[order] for c in cols]
         self.size = len(keys)
@@ -131,41 +183,88 @@ class _Run:
         self.most = min(len(keys), 1) if self.distinct else int(np.diff(
             np.flatnonzero(np.concatenate(([True], change, [True])))
         ).max())
-        self.offsets = None
-        #: With distinct keys and offsets: the position of each key, -1 if absent (the
-        #: last entry, where probes past the end clip to, is -1 too).
-        self.where = None
-        #: The sorted keys, None when the offsets stand for them.
+        #: The sorted keys, None when the direct-address tables stand for them.
         self.keys = keys
-        # Offsets cost 8 bytes per possible key: worth it when the range is small
+        #: Direct-address tables: with distinct keys `where` (the position of each key,
+        #: -1 if absent), else `lo` and `count` (its first position and its rows). Their
+        #: last entry, where probes past the end clip to, is an absent key.
+        self.where = self.lo = self.count = None
+        self.space = space
+        self.probed = 0
+        # The tables cost 4-8 bytes per possible key: worth it when the range is small
         # (one-column keys are constant ids, so usually it is), or not above the
         # `span` of a caller that probes as many keys.
         if len(keys) and 0 <= keys[0] and keys[-1] <= max(4 * len(keys), _CSR_MIN, span):
-            top = int(keys[-1]) + 1
-            offsets = np.empty(top + 2, dtype=np.int64)
-            offsets[: top + 1] = np.searchsorted(keys, np.arange(top + 1))
-            offsets[top + 1] = len(keys)
-            self.offsets = offsets
-            self._lo, self._hi = offsets[:-1], offsets[1:]
-            if self.distinct:
-                self.where = np.full(top + 1, -1, dtype=np.int64)
-                self.where[keys] = np.arange(len(keys))
-            self.keys = None
+            self._address(int(keys[-1]) + 1, change)
+
+    def _address(self, top: int, change: np.ndarray | None = None) -> None:
+        """Fill the direct-address tables for keys below `top`."""
+        keys = self.keys
+        if change is None:
+            change = keys[1:] != keys[:-1]
+        starts = np.flatnonzero(np.concatenate(([True], change))) if len(keys) else keys
+        small = np.int32 if self.size < (1 << 31) else np.int64
+        if self.distinct:
+            self.where = np.full(top + 1, -1, dtype=small)
+            self.where[keys] = np.arange(len(keys))
+        else:
+            self.lo = np.zeros(top + 1, dtype=small)
+            self.count = np.zeros(top + 1, dtype=small)
+            self.lo[keys[starts]] = starts
+            self.count[keys[starts]] = np.diff(np.append(starts, len(keys)))
+        self.keys = None
+
+    def _probing(self, n: int) -> None:
+        """Count `n` keys looked up by binary search; fill the tables once they pay."""
+        if self.space and self.keys is not None:
+            self.probed += n
+            if self.probed * _DENSE_PAYBACK >= self.space:
+                self._address(self.space)
+
+    def _search(self, probe: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return (
+            np.searchsorted(self.keys, probe, side="left"),
+            np.searchsorted(self.keys, probe, side="right"),
+        )
 
     def sorted_keys(self) -> np.ndarray:
         if self.keys is not None:
             return self.keys
-        return np.repeat(np.arange(len(self.offsets) - 1), np.diff(self.offsets))
+        if self.where is not None:
+            return np.flatnonzero(self.where >= 0)
+        return np.repeat(np.arange(len(self.count)), self.count)
 
     def bounds(self, probe: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For each probe key (never negative), the slice [lo, hi) of equal keys."""
-        if self.offsets is None:
-            return (
-                np.searchsorted(self.keys, probe, side="left"),
-                np.searchsorted(self.keys, probe, side="right"),
-            )
-        # Keys past the end clip to the last offsets, the empty slice at the top.
-        return self._lo.take(probe, mode="clip"), self._hi.take(probe, mode="clip")
+        self._probing(probe.size)
+        if self.keys is not None:
+            return self._search(probe)
+        if self.where is not None:
+            pos = self.where.take(probe, mode="clip")
+            found = pos >= 0
+            lo = np.where(found, pos, 0)
+            return lo, lo + found
+        lo = self.lo.take(probe, mode="clip")
+        return lo, lo + self.count.take(probe, mode="clip")
+
+    def positions(self, probe: np.ndarray) -> np.ndarray:
+        """With distinct keys: the position of each probe key, -1 where it is absent."""
+        self._probing(probe.size)
+        if self.where is not None:
+            return self.where.take(probe, mode="clip")
+        pos = np.searchsorted(self.keys, probe)
+        np.minimum(pos, len(self.keys) - 1, out=pos)
+        return np.where(self.keys[pos] == probe, pos, -1)
+
+    def counts(self, probe: np.ndarray) -> np.ndarray:
+        """How many rows each probe key matches (int32 from the tables, else int64)."""
+        if self.distinct:
+            return (self.positions(probe) >= 0).astype(np.int32)
+        self._probing(probe.size)
+        if self.count is not None:
+            return self.count.take(probe, mode="clip")
+        lo, hi = self._search(probe)
+        return hi - lo
 
 
 def _merge(older: _Run, newer: _Run) -> _Run:
@@ -191,11 +290,21 @@ def _merge(older: _Run, newer: _Run) -> _Run:
 
 
 class KeyedIndex:
-    """The rows of a relation that fit `pattern`, sorted on its key positions."""
+    """The rows of a relation that fit `pattern`, sorted on its key positions.
 
-    def __init__(self, pattern: Pattern, radix: int) -> None:
+    A `static` index is built once and probed many times (the learner's binding
+    tables probe each relation for every candidate literal): rows of one key
+    keep their order, and its run fills direct-address tables over the whole key
+    space, where that is at most `_DENSE_LIMIT` keys, once lookups pay for them.
+    """
+
+    def __init__(self, pattern: Pattern, radix: int, static: bool = False) -> None:
         self.pattern = pattern
-        self.codec = RowCodec(len(pattern.keys), radix)
+        # Static: keys in the radix itself, so that the tables span radix**width keys.
+        self.codec = RowCodec(len(pattern.keys), radix, exact=static)
+        self.static = static
+        space = self.codec.space_below(radix) if static else None
+        self._space = space if space is not None and space <= _DENSE_LIMIT else 0
         self.runs: list[_Run] = []
         self.size = 0
         #: How many chunks of the owning relation are indexed (kept by the owner).
@@ -207,8 +316,14 @@ class KeyedIndex:
             return np.zeros(len(rows), dtype=np.int64)
         return self.codec.encode([rows[:, p] for p in keys])
 
-    def probe_keys(self, cols: Sequence[np.ndarray], n: int) -> np.ndarray:
-        """Keys of table rows, `_NO_MATCH` where no indexed row can match."""
+    def probe_keys(
+        self, cols: Sequence[np.ndarray], n: int, below_radix: bool = False
+    ) -> np.ndarray:
+        """Keys of table rows, `_NO_MATCH` where no indexed row can match.
+
+        `below_radix` says the caller's ids are all below the radix (the learner's
+        are: its symbol table does not grow while it scores), which saves a pass.
+        """
         if not cols:
             return np.zeros(n, dtype=np.int64)
         if len(cols) == 1:
@@ -216,14 +331,15 @@ class KeyedIndex:
             return self.codec.lookup_keys(cols)
         cols = list(cols)
         outside = None
-        for c in cols:
+        for c in () if below_radix else cols:
             over = c >= self.codec.radix
             if over.any():
                 outside = over if outside is None else outside | over
         if outside is not None:
             cols = [np.where(outside, 0, c) for c in cols]
         keys = self.codec.lookup_keys(cols)
-        keys[keys < 0] = _NO_MATCH
+        if not self.codec.positional:
+            keys[keys < 0] = _NO_MATCH
         if outside is not None:
             keys[outside] = _NO_MATCH
         return keys
@@ -237,7 +353,8 @@ class KeyedIndex:
         rows = self.pattern.select(rows)
         if not len(rows):
             return
-        self.runs.append(_Run(self._row_keys(rows), [rows[:, p] for p in self.pattern.out]))
+        self.runs.append(_Run(self._row_keys(rows), [rows[:, p] for p in self.pattern.out],
+                              space=self._space, stable=self.static))
         self.size += len(rows)
         # Merge while the newer run is at least half the older: O(log n) runs, each
         # row merged O(log n) times.
@@ -248,32 +365,26 @@ class KeyedIndex:
     def lookup(
         self, keys: np.ndarray, wanted: Sequence[bool] | None = None
     ) -> tuple[np.ndarray, list[np.ndarray | None]]:
-        """(table row, output columns) of every match of `keys`; output columns not
-        `wanted` come back as None."""
+        """(table row, output columns) of every match of `keys`, by run and then by
+        table row; output columns not `wanted` come back as None."""
         reps, outs = [], []
         for run in self.runs:
-            if run.where is not None:
-                pos = run.where.take(keys, mode="clip")
+            if run.distinct:
+                pos = run.positions(keys)
                 rep = (pos >= 0).nonzero()[0]
                 if not len(rep):
                     continue
                 pos = pos[rep]
             else:
                 lo, hi = run.bounds(keys)
-                if run.distinct:
-                    rep = (hi > lo).nonzero()[0]
-                    if not len(rep):
-                        continue
-                    pos = lo[rep]
-                else:
-                    counts = hi - lo
-                    hits = counts.nonzero()[0]
-                    if not len(hits):
-                        continue
-                    counts = counts[hits]
-                    rep = np.repeat(hits, counts)
-                    starts = np.cumsum(counts) - counts
-                    pos = np.arange(len(rep)) + np.repeat(lo[hits] - starts, counts)
+                counts = hi - lo
+                hits = counts.nonzero()[0]
+                if not len(hits):
+                    continue
+                counts = counts[hits]
+                rep = np.repeat(hits, counts)
+                starts = np.cumsum(counts) - counts
+                pos = np.arange(len(rep)) + np.repeat(lo[hits] - starts, counts)
             reps.append(rep)
             if wanted is None:
                 outs.append([c[pos] for c in run.cols])
@@ -293,26 +404,30 @@ class KeyedIndex:
         return sum(run.most for run in self.runs)
 
     def counts(self, keys: np.ndarray) -> np.ndarray:
-        """How many indexed rows each probe key matches."""
-        total = np.zeros(len(keys), dtype=np.int64)
+        """How many indexed rows each probe key matches (keys of any shape)."""
+        if len(self.runs) == 1:
+            return self.runs[0].counts(keys)
+        total = np.zeros(keys.shape, dtype=np.int64)
         for run in self.runs:
-            if run.where is not None:
-                total += run.where.take(keys, mode="clip") >= 0
-            else:
-                lo, hi = run.bounds(keys)
-                total += hi - lo
+            total += run.counts(keys)
         return total
 
     def contains(self, keys: np.ndarray) -> np.ndarray:
         """Mask of the keys that match at least one indexed row."""
         found = np.zeros(len(keys), dtype=bool)
         for run in self.runs:
-            if run.where is not None:
-                found |= run.where.take(keys, mode="clip") >= 0
-                continue
-            lo, hi = run.bounds(keys)
-            found |= hi > lo
+            found |= (run.positions(keys) >= 0) if run.distinct else (run.counts(keys) > 0)
         return found
+
+    def match_counts(self, cols: Sequence[np.ndarray], n: int) -> np.ndarray:
+        """`counts` of the `n` rows of `cols` (any shape), ids below the radix."""
+        return self.counts(self.probe_keys(cols, n, below_radix=True))
+
+    def matches(
+        self, cols: Sequence[np.ndarray], n: int, wanted: Sequence[bool] | None = None
+    ) -> tuple[np.ndarray, list[np.ndarray | None]]:
+        """`lookup` of the `n` rows of `cols`, ids below the radix."""
+        return self.lookup(self.probe_keys(cols, n, below_radix=True), wanted)
 
 
 #: Table rows whose matches `pieces` counts, at most: a sample stands for the rest.

@@ -13,8 +13,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import FoilkitError
-from ..facts.bindings import Lit, Store, Table, existence_only, extend
+from ..facts.bindings import Lit, Store, existence_only, extend
 from ..facts.factbase import unique_rows, unique_values
+from ..facts.joins import Table
 from ..facts.keysets import RowCodec, rows_in
 from ..language.terms import Clause, Program
 from .clauses import clause_from_lits
@@ -237,7 +238,7 @@ class _Prefix:
 
     def add(self, store: Store, queries: np.ndarray, ids: np.ndarray) -> None:
         """Join the prefix for more queries, whose ids are `ids`."""
-        table = Table(Table.start(queries).cols, ids)
+        table = Table(Table.start(queries).cols, len(ids), ids)
         for lit, exists in self.head:
             if not len(table):
                 # Nothing to join, but later batches need the columns to line up.
@@ -253,9 +254,11 @@ class _Prefix:
         elif self.table is None:
             self.table = table
         else:
+            origin = np.concatenate([self.table.origin, table.origin])
             self.table = Table(
                 [np.concatenate([a, b]) for a, b in zip(self.table.cols, table.cols, strict=True)],
-                np.concatenate([self.table.origin, table.origin]),
+                len(origin),
+                origin,
             )
 
 

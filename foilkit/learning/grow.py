@@ -21,7 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..facts.bindings import Lit, Table, covered_examples, extend
+from ..facts.bindings import Lit, covered_examples, extend
+from ..facts.joins import Table
 from . import mdl
 from .candidates import literal_shape
 from .gain import foil_gain, info

@@ -28,7 +28,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..facts.bindings import Lit, Table, existence_only, extend
+from ..facts.bindings import Lit, existence_only, extend
+from ..facts.joins import Table
 from .fixpoint import CALL_LIMIT
 
 # Head position -> how the call's argument there compares with the head's: SAME (the

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..facts.bindings import BATCH_CELLS, Lit, Table, extension_counts, iter_batch_counts
+from ..facts.bindings import BATCH_CELLS, Lit, extension_counts, iter_batch_counts
+from ..facts.joins import Table
 from .candidates import comparison_literals, relation_candidates, threshold_vars
 from .gain import short_cut, threshold_gains
 from .problem import Problem

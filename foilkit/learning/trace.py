@@ -27,7 +27,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..facts.bindings import Lit, Table, covered_examples
+from ..facts.bindings import Lit, covered_examples
+from ..facts.joins import Table
 from .clauses import clause_from_lits
 
 

@@ -126,15 +126,17 @@ def report(results: dict, command: str, started: str, commits: dict[str, str]) -
         f"Before: {commits['before']}. After: {commits['after']}.",
         "",
         "| workload | before CPU s (median) | after CPU s (median) | after / before | "
-        "rounds | same result |",
-        "|---|---|---|---|---|---|",
+        "median of the rounds' after / before | rounds | same result |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name, got in results.items():
         before, after = statistics.median(got["before"]), statistics.median(got["after"])
+        # A round runs both trees back to back: its ratio sees one moment's load.
+        paired = statistics.median(a / b for a, b in zip(got["after"], got["before"], strict=True))
         same = got["before check"] == got["after check"] and len(got["before check"]) == 1
         shown = name + (" (dev.)" if name == "qs44" else "")
         lines.append(f"| {shown} | {before:.3f} | {after:.3f} | {after / before:.2f} | "
-                     f"{len(got['before'])} | {'yes' if same else '**no**'} |")
+                     f"{paired:.2f} | {len(got['before'])} | {'yes' if same else '**no**'} |")
     return "\n".join(lines) + "\n"
 
 

@@ -31,7 +31,7 @@ from .keysets import RowCodec
 
 _EMPTY = np.empty(0, dtype=np.int64)
 _CSR_MIN = 1 << 16
-#: Largest key space a static index fills direct-address tables for (4-8 bytes a key).
+#: Largest key space a static index fills direct-address tables for (8-12 bytes a key).
 _DENSE_LIMIT = 1 << 23
 #: Keys looked up, times this, that pay for filling direct-address tables of the space.
 _DENSE_PAYBACK = 4
@@ -191,7 +191,7 @@ class _Run:
         self.where = self.lo = self.count = None
         self.space = space
         self.probed = 0
-        # The tables cost 4-8 bytes per possible key: worth it when the range is small
+        # The tables cost 8-12 bytes per possible key: worth it when the range is small
         # (one-column keys are constant ids, so usually it is), or not above the
         # `span` of a caller that probes as many keys.
         if len(keys) and 0 <= keys[0] and keys[-1] <= max(4 * len(keys), _CSR_MIN, span):
@@ -203,13 +203,14 @@ class _Run:
         if change is None:
             change = keys[1:] != keys[:-1]
         starts = np.flatnonzero(np.concatenate(([True], change))) if len(keys) else keys
-        small = np.int32 if self.size < (1 << 31) else np.int64
+        # Positions stay int64: numpy converts any other index array before each gather.
+        # Counts are only read, and int32 halves the table the learner reads most.
         if self.distinct:
-            self.where = np.full(top + 1, -1, dtype=small)
+            self.where = np.full(top + 1, -1, dtype=np.int64)
             self.where[keys] = np.arange(len(keys))
         else:
-            self.lo = np.zeros(top + 1, dtype=small)
-            self.count = np.zeros(top + 1, dtype=small)
+            self.lo = np.zeros(top + 1, dtype=np.int64)
+            self.count = np.zeros(top + 1, dtype=np.int32 if self.size < (1 << 31) else np.int64)
             self.lo[keys[starts]] = starts
             self.count[keys[starts]] = np.diff(np.append(starts, len(keys)))
         self.keys = None
@@ -240,10 +241,9 @@ class _Run:
         if self.keys is not None:
             return self._search(probe)
         if self.where is not None:
+            # An absent key's slice is [-1, -1): empty, and never read.
             pos = self.where.take(probe, mode="clip")
-            found = pos >= 0
-            lo = np.where(found, pos, 0)
-            return lo, lo + found
+            return pos, pos + (pos >= 0)
         lo = self.lo.take(probe, mode="clip")
         return lo, lo + self.count.take(probe, mode="clip")
 

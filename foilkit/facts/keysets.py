@@ -427,6 +427,8 @@ class RowCodec:
 
     def encode(self, cols, insert: bool = True) -> np.ndarray:
         """Keys for the rows given column by column; -1 for rows unseen when not `insert`."""
+        if self.arity == 1:
+            return np.array(cols[0], dtype=np.int64)
         if not self.groups:
             return np.zeros(len(cols[0]) if len(cols) else 1, dtype=np.int64)
         if self.exact:

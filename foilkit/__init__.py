@@ -35,7 +35,7 @@ __version__ = "0.1.0"
 # `foilkit learn --help` and the CLI's dispatch never load it).
 _LAZY = {
     "FactBase": "facts.factbase",
-    "SymbolTable": "facts.factbase",
+    "SymbolTable": "facts.symbols",
     "parse_program": "language.parser",
     "parse_clause": "language.parser",
     "parse_atom": "language.parser",

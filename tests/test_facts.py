@@ -3,8 +3,10 @@
 import numpy as np
 import pytest
 
-from foilkit.facts.factbase import FactBase, SymbolTable, unique_rows
+from foilkit.facts.factbase import FactBase
 from foilkit.facts.keysets import RowCodec
+from foilkit.facts.rows import unique_rows
+from foilkit.facts.symbols import SymbolTable
 from foilkit.language.terms import Atom, Const, Var
 
 
@@ -271,7 +273,7 @@ def test_ground_lists_and_compounds_are_values():
 def test_unique_values_is_np_unique():
     import numpy as np
 
-    from foilkit.facts.factbase import unique_values
+    from foilkit.facts.rows import unique_values
 
     rng = np.random.default_rng(0)
     for values in (rng.integers(0, 5, size=40), np.array([], dtype=np.int64), np.array([3]),

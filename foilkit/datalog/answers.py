@@ -6,7 +6,7 @@ one gather from that buffer (the cells and the literal text around them are
 byte ranges, concatenated with one `np.repeat`), written as one bytes object.
 
     >>> import io
-    >>> from foilkit.facts.factbase import SymbolTable
+    >>> from foilkit.facts.symbols import SymbolTable
     >>> symbols = SymbolTable()
     >>> rows = symbols.intern_many([1, "a b", 2, "c"]).reshape(2, 2)
     >>> out = io.BytesIO()
@@ -28,7 +28,8 @@ from typing import BinaryIO
 
 import numpy as np
 
-from ..facts.factbase import SymbolTable, Value, unique_values
+from ..facts.rows import unique_values
+from ..facts.symbols import SymbolTable, Value
 from ..language.terms import Const, quote_atom
 
 FORMATS = ("prolog", "tsv", "csv")

@@ -19,7 +19,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from ..facts.factbase import SymbolTable
+from ..facts.symbols import SymbolTable
 
 
 class EvalError(Exception):

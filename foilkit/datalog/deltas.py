@@ -7,7 +7,7 @@ positional, and decoded into rows only for what needs rows: a join index, a
 later stratum, the caller.
 
     >>> import numpy as np
-    >>> from foilkit.facts.factbase import SymbolTable
+    >>> from foilkit.facts.symbols import SymbolTable
     >>> symbols = SymbolTable(); _ = symbols.intern_many(range(5))
     >>> rel = Relation.derived(2, symbols)
     >>> rel.add([np.array([1, 1, 2]), np.array([2, 2, 3])]).tolist()
@@ -22,9 +22,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..facts.factbase import FactBase, SymbolTable
+from ..facts.factbase import FactBase
 from ..facts.joins import KeyedIndex, Pattern
 from ..facts.keysets import KeySet, RowCodec
+from ..facts.symbols import SymbolTable
 from .costs import Stats
 
 #: Ids interned during evaluation (arithmetic results) fit below the radix until this many.

@@ -21,8 +21,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..facts.bindings import relation_index
-from ..facts.factbase import SymbolTable, unique_rows
 from ..facts.joins import KeyedIndex
+from ..facts.rows import unique_rows
+from ..facts.symbols import SymbolTable
 
 Key = tuple[str, int]
 

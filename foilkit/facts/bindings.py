@@ -34,8 +34,9 @@ from itertools import chain
 import numpy as np
 
 from ..errors import FoilkitError
-from .factbase import FactBase, unique_rows
+from .factbase import FactBase
 from .joins import KeyedIndex, Pattern, Table
+from .rows import unique_rows
 
 Key = tuple[str, int]
 COMPARE_OPS = ("=", "\\=", "<", "=<", ">", ">=")

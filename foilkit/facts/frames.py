@@ -33,7 +33,8 @@ import numpy as np
 from ..errors import FoilkitError
 
 if TYPE_CHECKING:
-    from .factbase import FactBase, SymbolTable
+    from .factbase import FactBase
+    from .symbols import SymbolTable
 
 Key = tuple[str, int]
 

@@ -26,8 +26,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .factbase import unique_values
 from .keysets import RowCodec
+from .rows import unique_values
 
 _EMPTY = np.empty(0, dtype=np.int64)
 _CSR_MIN = 1 << 16

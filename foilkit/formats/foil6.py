@@ -45,7 +45,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
 from ..errors import TaskError
-from ..facts.factbase import FactBase, SymbolTable
+from ..facts.factbase import FactBase
+from ..facts.symbols import SymbolTable
 from ..language.terms import Value
 from ..messages import count, format_example, listing
 

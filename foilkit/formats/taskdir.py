@@ -14,7 +14,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
 from ..errors import FoilkitError, TaskError
-from ..facts.factbase import FactBase, SymbolTable
+from ..facts.factbase import FactBase
+from ..facts.symbols import SymbolTable
 from ..language.parser import parse_program
 from ..language.statements import line_of, statements
 from ..language.terms import Clause, Compound, Const, ground_value

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import TaskError
-from ..facts.factbase import unique_values
+from ..facts.rows import unique_values
 from ..fileio import atomic_write
 from ..formats.foil6 import MISSING
 from ..language.terms import Value

@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TaskError
-from ..facts.factbase import FactBase, SymbolTable
+from ..facts.factbase import FactBase
+from ..facts.symbols import SymbolTable
 from ..language.terms import Atom, Compound, Const, ListTerm, Value, ground_value
 from ..messages import count, format_example, listing
 

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from foilkit.facts import bindings, keysets
+from foilkit.facts import bindings, codec
 from foilkit.facts.bindings import Lit, Store, covered_examples, extend, extension_counts
 from foilkit.facts.factbase import FactBase
 from foilkit.facts.joins import Table
@@ -86,7 +86,7 @@ def test_origin_follows_rows():
 
 
 def test_key_folds_through_interned_prefixes_when_the_radix_overflows(monkeypatch):
-    monkeypatch.setattr(keysets, "_KEY_BITS", 8)
+    monkeypatch.setattr(codec, "_KEY_BITS", 8)
     fb = FactBase()
     facts = list(itertools.product("abc", "xy", "pq", "uv"))
     fb.add_tuples("q", facts[::3])

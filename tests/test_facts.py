@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from foilkit.facts.codec import RowCodec
 from foilkit.facts.factbase import FactBase
-from foilkit.facts.keysets import RowCodec
 from foilkit.facts.rows import unique_rows
 from foilkit.facts.symbols import SymbolTable
 from foilkit.language.terms import Atom, Const, Var

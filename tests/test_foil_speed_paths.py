@@ -16,9 +16,9 @@ import pytest
 
 from foilkit import FoilkitError, evaluate, parse_program
 from foilkit.facts.bindings import Lit, Store, extend, extension_counts
+from foilkit.facts.codec import rows_in
 from foilkit.facts.factbase import FactBase
 from foilkit.facts.joins import Table
-from foilkit.facts.keysets import rows_in
 from foilkit.learning.fixpoint import least_model
 from foilkit.learning.theory import _compile
 from tests.shared_data import DATA

@@ -14,8 +14,8 @@ import random
 import pytest
 
 from foilkit.facts.bindings import Lit, Store
+from foilkit.facts.codec import rows_in
 from foilkit.facts.factbase import FactBase
-from foilkit.facts.keysets import rows_in
 from foilkit.learning.fixpoint import _project_existentials, derive, least_model, proves
 
 KEY = ("t", 2)

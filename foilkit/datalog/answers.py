@@ -219,7 +219,7 @@ def sorted_chunks(symbols: SymbolTable, chunks: Iterable[np.ndarray], arity: int
     sorted rows never exist all at once. Where two constants share a rank (1
     and 1.0) or the ranks do not fit one key, the rows are sorted whole.
     """
-    from ..facts.keysets import RowCodec
+    from ..facts.codec import RowCodec
 
     ranks = symbols.ranks()
     top = int(ranks.max()) + 1 if len(ranks) else 1

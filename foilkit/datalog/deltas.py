@@ -22,9 +22,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..facts.codec import RowCodec
 from ..facts.factbase import FactBase
-from ..facts.joins import KeyedIndex, Pattern
-from ..facts.keysets import KeySet, RowCodec
+from ..facts.index import KeyedIndex, Pattern
+from ..facts.keysets import KeySet
 from ..facts.symbols import SymbolTable
 from .costs import Stats
 

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..facts.bindings import relation_index
-from ..facts.joins import KeyedIndex
+from ..facts.index import KeyedIndex
 from ..facts.rows import unique_rows
 from ..facts.symbols import SymbolTable
 

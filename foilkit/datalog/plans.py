@@ -20,7 +20,8 @@ from collections.abc import Iterator, Mapping, Sequence
 
 import numpy as np
 
-from ..facts.joins import KeyedIndex, Pattern, Table, antijoin, join, pieces, scan_join
+from ..facts.index import KeyedIndex, Pattern
+from ..facts.joins import Table, antijoin, join, pieces, scan_join
 from ..facts.symbols import SymbolTable
 from ..language.terms import Compound, Const, Term, Var, term_vars
 from . import arith

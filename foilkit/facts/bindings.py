@@ -35,7 +35,8 @@ import numpy as np
 
 from ..errors import FoilkitError
 from .factbase import FactBase
-from .joins import KeyedIndex, Pattern, Table
+from .index import KeyedIndex, Pattern
+from .joins import Table
 from .rows import unique_rows
 
 Key = tuple[str, int]

@@ -19,7 +19,7 @@ from itertools import islice
 import numpy as np
 
 from ..language.terms import Atom, Const, Var, value_term
-from .keysets import RowCodec
+from .codec import RowCodec
 from .rows import unique_rows, unique_values
 from .symbols import SymbolTable, Value
 

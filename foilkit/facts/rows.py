@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .keysets import RowCodec
+from .codec import RowCodec
 
 
 def unique_values(values: np.ndarray) -> np.ndarray:

@@ -14,8 +14,8 @@ import numpy as np
 
 from ..errors import FoilkitError
 from ..facts.bindings import Lit, Store, existence_only, extend
+from ..facts.codec import RowCodec, rows_in
 from ..facts.joins import Table
-from ..facts.keysets import RowCodec, rows_in
 from ..facts.rows import unique_rows, unique_values
 from ..language.terms import Clause, Program
 from .clauses import clause_from_lits

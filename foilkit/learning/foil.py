@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import FoilkitError, TaskError
 from ..estimator import Estimator
 from ..facts.bindings import Lit, Store, body_covers, covered_examples
-from ..facts.keysets import rows_in
+from ..facts.codec import rows_in
 from . import mdl
 from .candidates import without_literal
 from .clauses import clause_from_lits

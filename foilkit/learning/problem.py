@@ -14,8 +14,8 @@ import numpy as np
 
 from ..errors import TaskError
 from ..facts.bindings import Store
+from ..facts.codec import RowCodec, rows_in
 from ..facts.factbase import FactBase
-from ..facts.keysets import RowCodec, rows_in
 from ..facts.rows import unique_values
 
 Key = tuple[str, int]

@@ -522,11 +522,14 @@ def main(argv: list[str] | None = None) -> int:
     startup = startup_rows(args.startup_repeats) if args.startup_repeats else []
     scorer = (f"SWI-Prolog (`{SWIPL}`), each example under a {2.0:g} s limit"
               if SWIPL else "**foilkit's own evaluator: SWI-Prolog (`swipl`) is not installed**")
-    command = "nice python -m bench.peers" + (" " + " ".join(argv) if argv else "")
+    # Run as a module, argv is None and the options are in sys.argv.
+    given = sys.argv[1:] if argv is None else argv
+    command = "nice python -m bench.peers" + (" " + " ".join(given) if given else "")
     parts = [
         "# bench.peers — foilkit, FOIL 6.4 and Popper side by side",
         "",
         f"Run: `{command}` at {started}, foilkit at {_revision()}.",
+        *([f"**A partial run**: only {', '.join(args.only)} (`--only`)."] if args.only else []),
         head,
         f"Scorer: {scorer}; every program is scored on the same examples.",
         "FOIL 6.4: built from `foil6.sh` of github.com/rainoftime/SpeedyFOIL in "

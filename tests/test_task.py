@@ -455,3 +455,53 @@ def test_bk_and_bias_first_line_starting_with_hash_is_skipped(tmp_path):
         "head_pred(grandparent,2).\nbody_pred(parent,2).\n"))
     task = Task.from_directory(root)
     assert task.body_preds == [("parent", 2)] and ("parent", 2) in task.background.predicates()
+
+
+def _line_by_line(path: Path):
+    from foilkit.formats import taskdir
+
+    saved = taskdir._tight_examples
+    taskdir._tight_examples = lambda text: None
+    try:
+        return taskdir._read_examples(path)
+    finally:
+        taskdir._tight_examples = saved
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "pos(f(a,b)).\nneg(f(b,a)).\npos(f(c,a)).\nneg(f(b,a)).\n",
+        "neg(f(1,2)).\nneg(f(2,3)).\npos(f(10,2)).",
+        "pos(edge(a1,b_2)).\npos(edge(x,y)).\n",
+        "pos(f(a,b)).\npos(g(a,b)).\nneg(g(c,d)).\n",
+        "pos(f(a, b)).\nneg(f(a)).\n",
+    ],
+)
+def test_tight_example_files_read_as_line_by_line(tmp_path, text):
+    from foilkit.formats import taskdir
+
+    path = tmp_path / "exs.pl"
+    path.write_text(text)
+    fast = taskdir._tight_examples(text)
+    slow = _line_by_line(path)
+    assert fast is not None
+    assert fast.found == slow.found and fast.repeated == slow.repeated
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "pos(f(a,b)).\n\nneg(f(b,a)).\n",  # a blank line
+        "pos(f(a,b)). % comment\n",
+        "pos(f('a b',c)).\n",
+        "pos(f(a,g(b))).\n",
+        "pos(a).\n",
+        "pos(f(a,b)).\nfoo(f(a,b)).\n",
+        "pos(f(a,b)).\nneg(f(a,b)) .\n",
+    ],
+)
+def test_other_example_files_are_left_to_the_line_by_line_reader(tmp_path, text):
+    from foilkit.formats import taskdir
+
+    assert taskdir._tight_examples(text) is None

@@ -13,9 +13,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
+import numpy as np
+
 from ..errors import FoilkitError, TaskError
 from ..facts.factbase import FactBase
 from ..facts.symbols import SymbolTable
+from ..language.fastfacts import DIALECTS, FastPathMiss, load_block
 from ..language.parser import parse_program
 from ..language.statements import line_of, statements
 from ..language.terms import Clause, Compound, Const, ground_value
@@ -141,6 +144,9 @@ class _Examples:
 
 def _read_examples(path: Path) -> _Examples:
     text = read_prolog_file(path)
+    tight = _tight_examples(text)
+    if tight is not None:
+        return tight
     lines = text.split("\n")
     wrapped = {"pos": [""] * len(lines), "neg": [""] * len(lines)}
     rest = list(lines)
@@ -184,6 +190,55 @@ def _read_examples(path: Path) -> _Examples:
             )
         positive, pred, values = example
         examples.add((pred, len(values)), positive, values)
+    return examples
+
+
+def _tight_examples(text: str) -> _Examples | None:
+    """The examples when every line is `pos(f(...)).` or `neg(f(...)).` with plain
+    constants and nothing else (the shape of generated example files), else None.
+
+    The wrappers are cut from the bytes of all lines at once and the atoms within
+    read as two blocks of plain facts; a file of another shape, or one that holds
+    anything the fast path of facts declines, is read line by line instead.
+    """
+    if not text.isascii() or "'" in text or '"' in text or "%" in text:
+        return None
+    raw = text.encode() if text.endswith("\n") else (text + "\n").encode()
+    buf = np.frombuffer(raw, dtype=np.uint8)
+    ends = np.flatnonzero(buf == ord("\n"))
+    starts = np.empty_like(ends)
+    starts[0], starts[1:] = 0, ends[:-1] + 1
+    # The shortest example line is `pos(a()).`, after which `(` and the wrapper's `)).`.
+    if not len(ends) or int((ends - starts).min()) < len("pos(a()))."):
+        return None
+    heads = [buf[starts + j] for j in range(4)]
+    is_pos = (heads[0] == ord("p")) & (heads[1] == ord("o")) & (heads[2] == ord("s"))
+    is_neg = (heads[0] == ord("n")) & (heads[1] == ord("e")) & (heads[2] == ord("g"))
+    tails = (buf[ends - 1] == ord(".")) & (buf[ends - 2] == ord(")")) & (buf[ends - 3] == ord(")"))
+    if not ((is_pos | is_neg) & (heads[3] == ord("(")) & tails).all():
+        return None
+    keep = np.ones(len(buf), dtype=bool)
+    for j in range(4):
+        keep[starts + j] = False
+    keep[ends - 2] = False
+    positive = np.repeat(is_pos, ends - starts + 1)
+    examples = _Examples(text)
+    symbols = SymbolTable()
+    for label, lines, n_lines in (("pos", positive, np.count_nonzero(is_pos)),
+                                  ("neg", ~positive, np.count_nonzero(is_neg))):
+        block = buf[keep & lines].tobytes().decode()
+        facts = FactBase(symbols=symbols)
+        try:
+            if block and not load_block(block, DIALECTS["prolog"], facts, uniform=True):
+                return None
+        except FastPathMiss:
+            return None
+        by_id = symbols.values_by_id
+        for key in facts.predicates():
+            ids = facts.relation(*key)
+            columns = [list(map(by_id.__getitem__, c)) for c in ids.T.tolist()]
+            examples.add_all(key, label == "pos", list(zip(*columns, strict=True)))
+        examples.repeated += int(n_lines) - len(facts)
     return examples
 
 

@@ -326,6 +326,11 @@ def tight_integers(block: str) -> tuple[str, np.ndarray] | None:
     head = _TIGHT_HEAD.match(block)
     if head is None or not block.isascii():
         return None
+    # A block of atoms is turned away by its first line, before any pass over it.
+    line_end = block.find("\n")
+    first_args = block[head.end() : (line_end if line_end >= 0 else len(block)) - 2]
+    if not first_args.replace(",", "").isdigit():
+        return None
     if not block.endswith("\n"):
         block += "\n"
     prefix = head.group().encode()

@@ -232,44 +232,56 @@ def _cap_memory() -> None:
 def run_process(
     cmd: list[str], timeout: float = TIMEOUT, stdout=None, env=None, capped: bool = False
 ) -> dict:
-    """Run `cmd`; wall seconds, CPU seconds and peak RSS (MB) of the process, its output."""
-    import subprocess
+    """Run `cmd`; wall seconds, CPU seconds and peak RSS (MB) of the process, its output.
 
-    t0 = time.perf_counter()
-    proc = subprocess.Popen(
-        cmd,
-        cwd=ROOT,
-        env=env if env is not None else _child_env(),
-        stdout=stdout or subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        preexec_fn=_cap_memory if capped else None,
-    )
-    deadline = t0 + timeout
-    while True:
-        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
-        if pid:
-            break
-        if time.perf_counter() > deadline:
-            proc.kill()
-            os.wait4(proc.pid, 0)
-            return {"timeout": True, "seconds": timeout}
-        time.sleep(0.005)
-    seconds = time.perf_counter() - t0
-    out = proc.stdout.read().decode() if proc.stdout else ""
-    err = proc.stderr.read().decode()
-    if os.waitstatus_to_exitcode(status) != 0:
+    The peak comes from GNU time when there is one: a process forked from this harness
+    starts from the harness's own RSS high-water mark, which survives exec, so wait4's
+    ru_maxrss is at least the harness's size whatever the command uses.
+    """
+    import signal
+    import subprocess
+    import tempfile
+
+    from bench.peer_systems import GNU_TIME
+
+    with tempfile.NamedTemporaryFile(mode="r", suffix=".time") as usage_file:
+        if GNU_TIME:
+            cmd = [GNU_TIME, "-f", "%M", "-o", usage_file.name, *cmd]
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(
+            cmd,
+            cwd=ROOT,
+            env=env if env is not None else _child_env(),
+            stdout=stdout or subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            preexec_fn=_cap_memory if capped else None,
+            start_new_session=True,
+        )
+        deadline = t0 + timeout
+        while True:
+            pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+            if pid:
+                break
+            if time.perf_counter() > deadline:
+                os.killpg(proc.pid, signal.SIGKILL)
+                os.wait4(proc.pid, 0)
+                return {"timeout": True, "seconds": timeout}
+            time.sleep(0.005)
+        seconds = time.perf_counter() - t0
+        out = proc.stdout.read().decode() if proc.stdout else ""
+        err = proc.stderr.read().decode()
+        mb = usage.ru_maxrss / 1024
+        noted = usage_file.read()
+        if noted.split() and noted.split()[-1].isdigit():
+            # GNU time notes a non-zero exit on a line of its own before the figure.
+            mb = int(noted.split()[-1]) / 1024
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
         lines = err.strip().splitlines()
-        killed = os.waitstatus_to_exitcode(status) < 0
-        return {
-            "error": ("killed: " if killed else "") + (lines[-1] if lines else "failed"),
-            "mb": usage.ru_maxrss / 1024,
-        }
-    return {
-        "seconds": seconds,
-        "cpu": usage.ru_utime + usage.ru_stime,
-        "mb": usage.ru_maxrss / 1024,
-        "out": out,
-    }
+        killed = code < 0 or "terminated by signal" in noted
+        return {"error": ("killed: " if killed else "") + (lines[-1] if lines else "failed"),
+                "mb": mb}
+    return {"seconds": seconds, "cpu": usage.ru_utime + usage.ru_stime, "mb": mb, "out": out}
 
 
 def run_child(args: list[str], timeout: float = TIMEOUT) -> dict:

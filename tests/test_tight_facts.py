@@ -1,4 +1,4 @@
-"""The tight integer fast path of read_facts (fastfacts.tight_integers) reads what
+"""The tight integer fast path of read_facts (tight_facts.tight_integers) reads what
 the general reader reads, and declines every block it cannot read exactly."""
 
 import numpy as np
@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from foilkit import read_facts
-from foilkit.language.fastfacts import tight_integers, tight_runs
+from foilkit.language.tight_facts import tight_integers, tight_runs
 from foilkit.language.parser import parse_program
 
 

@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from foilkit import read_facts
-from foilkit.language.tight_facts import tight_integers, tight_runs
 from foilkit.language.parser import parse_program
+from foilkit.language.tight_facts import tight_integers, tight_runs
 
 
 def general(text: str) -> set:

@@ -262,3 +262,20 @@ def test_aunt_example_uses_a_datalog_rule_of_its_background(capsys):
     assert code == 0
     (clause,) = parse_program(out).clauses
     assert {lit.atom.pred for lit in clause.body} == {"female", "sibling", "parent"}
+
+
+def test_learning_a_recursive_example_does_not_import_numpy_ma():
+    # np.unique and np.isin import numpy.ma on first use (8-20 ms of a ~0.25 s run).
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from foilkit.cli import main\n"
+        "sys.argv = ['foilkit', 'learn', '--quiet', '--example', 'ancestor']\n"
+        "assert main() == 0\n"
+        "assert 'numpy.ma' not in sys.modules\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "ancestor(A,B) :-" in out.stdout

@@ -173,6 +173,19 @@ def rows_in(rows: np.ndarray, among: np.ndarray) -> np.ndarray:
     """
     rows, among = np.asarray(rows, dtype=np.int64), np.asarray(among, dtype=np.int64)
     codec = RowCodec.for_rows(rows, among)
-    known = codec.encode_rows(among)
+    known = np.sort(codec.encode_rows(among))
     # Rows with an interned prefix that `among` never has get -1, a key no row of it has.
-    return np.isin(codec.encode_rows(rows, insert=False), known)
+    return sorted_member(codec.encode_rows(rows, insert=False), known)
+
+
+def sorted_member(keys: np.ndarray, sorted_keys: np.ndarray) -> np.ndarray:
+    """`np.isin(keys, sorted_keys)` for sorted integer keys, by binary search.
+
+    np.isin sorts both arrays again for keys of a wide range, and its first call
+    imports numpy.ma (8-20 ms of CPU, up to a twentieth of a small `foilkit learn`).
+    """
+    if not len(sorted_keys):
+        return np.zeros(len(keys), dtype=bool)
+    pos = np.searchsorted(sorted_keys, keys)
+    np.minimum(pos, len(sorted_keys) - 1, out=pos)
+    return sorted_keys[pos] == keys

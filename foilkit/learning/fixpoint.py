@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import FoilkitError
 from ..facts.bindings import Lit, Store, existence_only, extend
-from ..facts.codec import RowCodec, rows_in
+from ..facts.codec import RowCodec, rows_in, sorted_member
 from ..facts.joins import Table
 from ..facts.rows import unique_rows, unique_values
 from ..language.terms import Clause, Program
@@ -199,7 +199,7 @@ def least_model(
         new = _unique_rows(np.concatenate(calls)) if calls else queries[:0]
         if len(new):
             new_keys = codec.encode_rows(new)
-            fresh = ~_sorted_member(new_keys, seen)
+            fresh = ~sorted_member(new_keys, seen)
             if fresh.any():
                 grew = True
                 added = new[fresh]
@@ -262,15 +262,6 @@ class _Prefix:
             )
 
 
-def _sorted_member(keys: np.ndarray, sorted_keys: np.ndarray) -> np.ndarray:
-    """`np.isin(keys, sorted_keys)` for sorted integer keys, by binary search."""
-    if not len(sorted_keys):
-        return np.zeros(len(keys), dtype=bool)
-    pos = np.searchsorted(sorted_keys, keys)
-    np.minimum(pos, len(sorted_keys) - 1, out=pos)
-    return sorted_keys[pos] == keys
-
-
 # Key spaces small enough to deduplicate rows through a flag per key.
 _FLAGS_LIMIT = 1 << 22
 
@@ -329,7 +320,7 @@ def _call_tuples(
     keys = codec.encode_rows(base)
     done = expanded.get(where)
     if done is not None:
-        fresh = ~_sorted_member(keys, done)
+        fresh = ~sorted_member(keys, done)
         base, keys = base[fresh], keys[fresh]
         keys = np.concatenate([done, keys])
     expanded[where] = np.sort(keys)

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..facts.bindings import Lit, existence_only, extend
 from ..facts.joins import Table
+from ..facts.rows import unique_rows
 from .fixpoint import CALL_LIMIT
 
 # Head position -> how the call's argument there compares with the head's: SAME (the
@@ -61,7 +62,7 @@ def call_orders(
             if np.all(values[cols[c]] < values[cols[h]]):
                 out[h] = None
         else:
-            pairs = np.unique(np.stack([cols[h], cols[c]], axis=1), axis=0)
+            pairs = unique_rows(np.stack([cols[h], cols[c]], axis=1))
             if len(pairs) and _acyclic(pairs[:, 0], pairs[:, 1]):
                 out[h] = pairs
     return out
@@ -95,7 +96,7 @@ def lexicographic(literals: Sequence[Orders]) -> bool:
                 continue
             pairs = [o[pos] for o in smaller if o[pos] is not None]
             if pairs:
-                both = np.unique(np.concatenate(pairs), axis=0)
+                both = unique_rows(np.concatenate(pairs))
                 if not _acyclic(both[:, 0], both[:, 1]):
                     continue
             used.add(pos)

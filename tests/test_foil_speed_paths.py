@@ -19,7 +19,7 @@ from foilkit.facts.bindings import Lit, Store, extend, extension_counts
 from foilkit.facts.codec import rows_in
 from foilkit.facts.factbase import FactBase
 from foilkit.facts.joins import Table
-from foilkit.learning.fixpoint import least_model
+from foilkit.learning.fixpoint import top_down
 from foilkit.learning.theory import _compile
 from tests.shared_data import DATA
 
@@ -60,7 +60,7 @@ def test_least_model_agrees_with_the_datalog_engine(text, seed):
     store = Store(bk)
     queries = store.intern([(a, b) for a in nodes for b in nodes], 2)
     plans = [_compile(c, False) for c in program.clauses]
-    proved = least_model(plans, ("path", 2), store, queries)
+    proved = top_down(plans, ("path", 2), store, queries)
     values = store.symbols.values
     asked = rows_in(proved, queries)
     got = {tuple(values(r.tolist())) for r in proved[asked]}
@@ -76,7 +76,7 @@ def test_least_model_with_base_tuples_and_a_query_batch_added_later():
     store = Store(bk)
     base = store.intern([("n0", "n1")], 2)
     # Only one query: every other tuple comes from the recursive calls it makes.
-    proved = least_model(plans, ("path", 2), store, store.intern([("n0", "n5")], 2), base)
+    proved = top_down(plans, ("path", 2), store, store.intern([("n0", "n5")], 2), base)
     rows = {tuple(store.symbols.values(r.tolist())) for r in proved}
     assert ("n0", "n1") in rows
     everything = closure(program, bk, [("n0", "n1")])
@@ -107,7 +107,7 @@ def test_fixpoint_too_costly_to_evaluate_raises_instead_of_exhausting_memory(mon
     store = Store(bk)
     queries = store.intern([(a, b) for a in nodes for b in nodes], 2)
     with pytest.raises(FoilkitError, match="over the limit"):
-        least_model(plans, ("path", 2), store, queries)
+        top_down(plans, ("path", 2), store, queries)
 
 
 # -- candidate enumeration and scoring against the literal-by-literal reference ----------

@@ -1,10 +1,10 @@
-"""`least_model`, `derive` and `proves` against a naive fixpoint on random recursive
-theories.
+"""`least_model` (bottom-up, and goal-directed) and its top-down part `top_down`
+against a naive fixpoint on random recursive theories.
 
 The theories mix plain, negated and recursive literals, inequalities and
 recursive calls with unbound arguments (which range over the active domain,
-top-down, and are projected away bottom-up by `proves`), so the call
-expansion `least_model` remembers across rounds and the projection are both
+top-down, and are projected away bottom-up with `goal=True`), so the call
+expansion `top_down` remembers across rounds and the projection are both
 exercised.
 """
 
@@ -16,7 +16,7 @@ import pytest
 from foilkit.facts.bindings import Lit, Store
 from foilkit.facts.codec import rows_in
 from foilkit.facts.factbase import FactBase
-from foilkit.learning.fixpoint import _project_existentials, derive, least_model, proves
+from foilkit.learning.fixpoint import _project_existentials, least_model, top_down
 
 KEY = ("t", 2)
 
@@ -106,15 +106,15 @@ def test_least_model_proves_exactly_the_naive_model_on_the_queries(seed):
     queries = random.Random(seed).sample(list(itertools.product(names, repeat=2)), 3)
     store = Store(fb)
     ids = store.intern(queries, 2)
-    rows = least_model(plans, KEY, store, ids)
+    rows = top_down(plans, KEY, store, ids)
     proved = rows_in(ids, rows)
     assert proved.tolist() == [q in truth for q in queries]
     # Unique rows in key (lexicographic) order, whatever order the calls arrived in.
     assert [tuple(r) for r in rows.tolist()] == sorted({tuple(r) for r in rows.tolist()})
-    # derive (bottom-up where the engine accepts the clauses) agrees on every query.
-    derived = derive(plans, KEY, Store(fb), ids)
+    # least_model (bottom-up where the engine accepts the clauses) agrees on every query.
+    derived = least_model(plans, KEY, Store(fb), ids)
     assert rows_in(ids, derived).tolist() == proved.tolist()
-    assert proves(plans, KEY, Store(fb), ids).tolist() == proved.tolist()
+    assert least_model(plans, KEY, Store(fb), ids, goal=True).tolist() == proved.tolist()
 
 
 def test_calls_with_unbound_arguments_reached_in_later_rounds_are_expanded():
@@ -128,7 +128,7 @@ def test_calls_with_unbound_arguments_reached_in_later_rounds_are_expanded():
     ]
     store = Store(fb)
     queries = store.intern([("c0", "c5"), ("c0", "c4")], 2)
-    rows = least_model(plans, KEY, store, queries)
+    rows = top_down(plans, KEY, store, queries)
     assert rows_in(queries, rows).tolist() == [True, False]
 
 
@@ -139,7 +139,7 @@ def test_base_tuples_are_true_from_the_start():
     plans = [[Lit("e", (0, 2)), Lit("t", (2, 1))]]
     base = store.intern([("c", "d")], 2)
     queries = store.intern([("a", "d"), ("a", "c")], 2)
-    rows = least_model(plans, KEY, store, queries, base)
+    rows = top_down(plans, KEY, store, queries, base)
     got = {tuple(fb.symbols.value(i) for i in r) for r in rows.tolist()}
     assert got == {("a", "d"), ("b", "d"), ("c", "d")}
 
@@ -158,7 +158,7 @@ def test_projection_reads_unshared_variables_of_recursive_literals_through_a_new
     ]
 
 
-def test_proves_ignores_a_background_predicate_named_like_the_projection():
+def test_goal_mode_ignores_a_background_predicate_named_like_the_projection():
     fb = FactBase()
     fb.add_tuples("e", [("a", "b"), ("b", "c"), ("c", "d")])
     fb.add_tuples("t_exists_1", [("a",)])
@@ -166,5 +166,5 @@ def test_proves_ignores_a_background_predicate_named_like_the_projection():
     store = Store(fb)
     queries = store.intern([("a", "b"), ("b", "c"), ("c", "d")], 2)
     # t(D,A) needs some t into A; the background t_exists_1(a) must not count as one.
-    assert proves(plans, KEY, store, queries).tolist() == [True, True, True]
-    assert proves(plans[1:], KEY, Store(fb), queries).tolist() == [False, False, False]
+    assert least_model(plans, KEY, store, queries, goal=True).tolist() == [True, True, True]
+    assert least_model(plans[1:], KEY, Store(fb), queries, goal=True).tolist() == [False] * 3

@@ -1,9 +1,10 @@
-"""A clause set's least model: bottom-up by the Datalog engine where it accepts the
-clauses, else top-down from the queries over binding tables (a magic-set style
-evaluation: only the target tuples the queries need are ever derived).
+"""A clause set's least model, by one evaluator: bottom-up by the Datalog engine where
+it accepts the clauses, else top-down from the queries over binding tables (a
+magic-set style evaluation: only the target tuples the queries need are ever
+derived).
 
-`derive` gives the model's rows, `proves` which query rows are in it; both
-leave the store's target relation set to the model.
+`least_model` gives the model's rows, or in its goal-directed mode (`goal=True`)
+which query rows are in it; either leaves the store's target relation set to the model.
 """
 
 from __future__ import annotations
@@ -30,45 +31,37 @@ CALL_LIMIT = 5_000_000
 MODEL_LIMIT = 2_000_000
 
 
-def derive(
+def least_model(
     plans: Sequence[Sequence[Lit]],
     key: tuple[str, int],
     store: Store,
     queries: np.ndarray,
     base: np.ndarray | None = None,
+    goal: bool = False,
 ) -> np.ndarray:
-    """`least_model`, computed bottom-up by the Datalog engine when it accepts the
-    clauses (semi-naive: each round joins only what the last one derived), else
-    top-down from the queries. Leaves `store`'s target relation set to the result."""
-    clauses = tuple(clause_from_lits(key[0], key[1], False, plan) for plan in plans)
+    """The least model of the clause bodies `plans` for the target `key`, with the
+    `base` tuples true from the start: computed bottom-up by the Datalog engine when
+    it accepts the clauses (semi-naive: each round joins only what the last one
+    derived), else top-down from `queries` (`top_down`). Returns the model's rows.
+
+    With `goal`, only which `queries` rows are in the model matters (a boolean per
+    query): then the recursive literals' unshared variables are projected away first
+    (`_project_existentials`): the same model, often far fewer joins bottom-up.
+
+    Raises FoilkitError when the engine refuses the clauses and they are too costly
+    top-down. Leaves `store`'s target relation set to the model.
+    """
+    if goal:
+        taken = {name for name, _ in store.facts.predicates()} | {key[0]}
+        clauses = _project_existentials(plans, key, taken)
+    else:
+        clauses = tuple(clause_from_lits(key[0], key[1], False, plan) for plan in plans)
     rows = _bottom_up(clauses, key, store, base)
     if rows is None:
-        return least_model(plans, key, store, queries, base)
-    store.set_rows(key, rows)
-    return rows
-
-
-def proves(
-    plans: Sequence[Sequence[Lit]],
-    key: tuple[str, int],
-    store: Store,
-    queries: np.ndarray,
-) -> np.ndarray:
-    """Boolean per query row: is it in the least model of `plans` (as `derive` finds)?
-
-    Where only that matters, not the model's rows in `derive`'s order, the
-    recursive literals' unshared variables are projected away first
-    (`_project_existentials`): the same model, often far fewer joins. Raises
-    FoilkitError where `derive` does (clauses the engine refuses and that are too
-    costly top-down). Leaves `store`'s target relation set to the model.
-    """
-    taken = {name for name, _ in store.facts.predicates()} | {key[0]}
-    rows = _bottom_up(_project_existentials(plans, key, taken), key, store, None)
-    if rows is None:
-        rows = least_model(plans, key, store, queries)
+        rows = top_down(plans, key, store, queries, base)
     else:
         store.set_rows(key, rows)
-    return rows_in(queries, rows)
+    return rows_in(queries, rows) if goal else rows
 
 
 def _fresh_name(stem: str, taken: set[str]) -> str:
@@ -137,14 +130,15 @@ def _project_existentials(
     return tuple(clauses)
 
 
-def least_model(
+def top_down(
     plans: Sequence[Sequence[Lit]],
     key: tuple[str, int],
     store: Store,
     queries: np.ndarray,
     base: np.ndarray | None = None,
 ) -> np.ndarray:
-    """The target tuples provable from `queries` and the recursive calls they make.
+    """`least_model` top-down: the target tuples provable from `queries` and the
+    recursive calls they make.
 
     `plans` are clause bodies over the stored head columns; `base` tuples are
     true from the start (the learner's known positives). Every round runs the
@@ -220,7 +214,7 @@ class _Prefix:
     """A clause body's literals before its first recursive one, joined once per query.
 
     They do not read the target relation, so their bindings for a query are the
-    same in every round of `least_model`. A clause without recursion is only
+    same in every round of `top_down`. A clause without recursion is only
     a prefix: it holds for a query or not (`holds`, by query id); otherwise
     `table` keeps the bindings (origin = query id) and `rest` the literals left.
     """
@@ -268,7 +262,7 @@ _FLAGS_LIMIT = 1 << 22
 
 def _unique_rows(rows: np.ndarray) -> np.ndarray:
     """Sorted unique rows; through a flag per possible row where the ids span few keys
-    (no sort: the calls `least_model` deduplicates each round are many, the keys few)."""
+    (no sort: the calls `top_down` deduplicates each round are many, the keys few)."""
     rows = np.asarray(rows, dtype=np.int64)
     width = rows.shape[1]
     if not len(rows) or not width or int(rows.min()) < 0:

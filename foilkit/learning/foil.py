@@ -34,7 +34,7 @@ from ..facts.codec import rows_in
 from . import mdl
 from .candidates import without_literal
 from .clauses import clause_from_lits
-from .fixpoint import derive
+from .fixpoint import least_model
 from .grow import Clause, Grower
 from .problem import Problem, build_problem
 from .pruning import prune_theory, sift_clauses
@@ -394,8 +394,8 @@ class Covering:
         if queries is None:
             queries = problem.examples
         try:
-            derived = derive([c.body for c in clauses], problem.target, problem.store, queries,
-                             base)
+            derived = least_model([c.body for c in clauses], problem.target, problem.store,
+                                  queries, base)
         except FoilkitError:
             # Clauses the Datalog engine refuses (a head variable only a negated literal
             # binds) and that are too costly top-down over the whole domain: the recursive

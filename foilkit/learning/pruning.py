@@ -19,7 +19,7 @@ from ..errors import FoilkitError
 from ..facts.bindings import Lit, Store, body_covers
 from . import mdl
 from .candidates import without_literal
-from .fixpoint import proves
+from .fixpoint import least_model
 from .problem import Problem
 from .recursion import Measure, calls_target, measure_after
 
@@ -53,7 +53,7 @@ def prune_theory(
 
     def covered_by(bodies: list[list[Lit]]) -> np.ndarray:
         if recursive:
-            return proves(bodies, problem.target, judge, tuples)
+            return least_model(bodies, problem.target, judge, tuples, goal=True)
         covered = np.zeros(len(tuples), bool)
         for body in bodies:
             covered |= body_covers(judge, tuples, body)
@@ -165,7 +165,7 @@ def sift_clauses(problem: Problem, clauses: list, grow: np.ndarray) -> list:
     def proved(keep: list[int]) -> np.ndarray:
         bodies = [clauses[k].body for k in keep]
         if recursive:
-            return proves(bodies, problem.target, judge, positives)
+            return least_model(bodies, problem.target, judge, positives, goal=True)
         covered = np.zeros(len(positives), bool)
         for body in bodies:
             covered |= body_covers(judge, positives, body)

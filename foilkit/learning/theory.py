@@ -35,7 +35,7 @@ from ..language.terms import (
     ground_value,
     quote_atom,
 )
-from .fixpoint import proves
+from .fixpoint import least_model
 
 _FLIP = {"<": ">", ">": "<", "=<": ">=", ">=": "=<", "=": "=", "\\=": "\\="}
 _HEADER = re.compile(r"^%[ \t]*(target|interpretations):[ \t]*(\S.*?)[ \t]*$", re.M)
@@ -255,7 +255,8 @@ class Theory:
             return covers_in_prolog(
                 self.clauses + self.helpers, (self.target, self.arity), store, tuples
             )
-        return proves(self._plans, (self.target, self._stored_arity), store, tuples)
+        return least_model(self._plans, (self.target, self._stored_arity), store, tuples,
+                           goal=True)
 
     def predict(self, frame, background: FactBase):
         """Which rows of a table of example tuples (pandas, polars, Arrow; one column

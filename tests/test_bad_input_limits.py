@@ -108,7 +108,7 @@ def test_flat_clauses_too_costly_to_complete_leave_the_positives_to_look_up(monk
     def too_costly(*args):
         raise FoilkitError("literal edge/2 would join 3866883 bindings into 5973229 rows")
 
-    monkeypatch.setattr(foil_module, "derive", too_costly)
+    monkeypatch.setattr(foil_module, "least_model", too_costly)
     model = FOIL().fit(task)
     assert model.theory_.score(task)["accuracy"] == 1.0
 

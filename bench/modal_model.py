@@ -2,8 +2,12 @@
 
     python -m bench.modal_model [--repeats 3] [--quick] [--model-only]
         [--features state] [--sigma2 1e-22] [--fit-threshold 1e-10] [--min-mode-size 40]
+        [--set A] [--results bench/results/modal_model.md]
 
-The protocol's 120 training and 120 test blocks (`spatial.physics.protocol()`).
+The protocol's 120 training and 120 test blocks (`spatial.physics.protocol()`:
+the development seeds, or with `--set` a held-out seed set of
+`spatial.physics.HELDOUT`). With `--results` the report goes to that file,
+headed by the command, the commit, the machine and the seeds.
 Part 1 trains the `ModeClassifier` on Table 1's true modes (so it is judged
 alone, without the segmenter's mistakes) in three settings: the original
 system's constants, this package's defaults, and LDAs on the ball's velocities
@@ -172,9 +176,50 @@ def main() -> None:
     parser.add_argument("--fit-threshold", type=float, default=1e-4,
                         help="the segmenter's fit threshold")
     parser.add_argument("--model-only", action="store_true", help="skip the classifier part")
+    parser.add_argument("--set", choices=sorted(physics.HELDOUT), default=None,
+                        help="a held-out seed set instead of the development seeds")
+    parser.add_argument("--results", default=None, help="write the report to this file")
     args = parser.parse_args()
+    if args.results is None:
+        run(args)
+        return
+    import contextlib
+    import io
+    from pathlib import Path
+
+    from foilkit.fileio import atomic_write
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        run(args)
+    atomic_write(Path(args.results), header(args) + out.getvalue())
+
+
+def header(args) -> str:
+    import os
+    import platform
+    import subprocess
+    import sys
+    from datetime import UTC, datetime
+
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                            text=True).stdout.strip() or "unknown"
+    seeds = (f"held-out set {args.set}" if args.set else
+             "the development seeds (`spatial.physics.TRAIN_SEEDS`, `TEST_SEEDS`): tuned on")
+    load = " ".join(f"{x:.1f}" for x in os.getloadavg())
+    return (f"# bench.modal_model — the mode classifier and ModalModel on the physics room\n\n"
+            f"Written by `python -m bench.modal_model {' '.join(sys.argv[1:])}` on commit "
+            f"{commit}, {datetime.now(UTC):%Y-%m-%d %H:%M} UTC; {os.cpu_count()} cores, Python "
+            f"{platform.python_version()}, numpy {np.__version__}; load average {load} at the "
+            f"end (a shared machine: CPU seconds are the figure to read). Seeds: {seeds}.\n\n")
+
+
+def run(args) -> None:
     if args.quick:
         p = physics.protocol(train_seeds=[0], test_seeds=[100])
+    elif args.set:
+        sets = physics.HELDOUT[args.set]
+        p = physics.protocol(train_seeds=sets.train, test_seeds=sets.test)
     else:
         p = physics.protocol()
     fw, _, facts_train = timed(lambda: dataset_facts(p.train, "ball", 1))

@@ -15,7 +15,9 @@ fit an existing mode are timed. With `--room FILE` (a dataset written by
 columns (x, y, rotation, sx, sy, vx, vy), or with `--whole-state` on all 37
 columns of the state (the paper's choice); `--sigma2` and `--fit-threshold`
 override the original's 1e-10 and 1e-4. `--report FILE` runs all of it (the
-room simulated from held-out seeds) and writes the results file.
+room simulated from held-out seeds) and writes the results file. Every run
+tells the segmenter each row's episode, its trajectory, as `ModalModel` does
+(`modal.segment.trajectory_episodes`).
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 import modal.segment as segment_module
-from modal.segment import Segmenter
+from modal.segment import Segmenter, trajectory_episodes
 
 DT = 1e-4
 GRAVITY = 9.8
@@ -158,10 +160,12 @@ def run(
 ) -> dict:
     durations, restore = timed_search()
     seg = Segmenter(feature_names=names, target_name=target, **VARIANTS[variant], **kw)
+    # Each row's trajectory, as ModalModel tells its segmenter.
+    groups = trajectory_episodes(X[:, names.index(target.rstrip("'"))], y)
     start_wall, start_cpu = time.perf_counter(), time.process_time()
     try:
         for i in range(X.shape[0]):
-            seg.partial_fit(X[i : i + 1], y[i : i + 1])
+            seg.partial_fit(X[i : i + 1], y[i : i + 1], groups[i : i + 1])
     finally:
         restore()
     wall, cpu = time.perf_counter() - start_wall, time.process_time() - start_cpu
@@ -248,7 +252,9 @@ def report(out: Path, variants: list[str], seed: int) -> None:
         "mode already fits (up to 2,000 such rows). Variants: `ransac` = the default (RANSAC "
         "over samples of 3-6 rows, ties of equal-size functions to the larger mode); `thesis` "
         "= the later thesis' RANSAC (samples of 6 only); `subset` = the original's reweighted "
-        "subset search; `original` = subset search and the original's tie order.",
+        "subset search; `original` = subset search and the original's tie order. Each row's "
+        "episode (its trajectory: a row whose value is the row before's next value continues "
+        "it) is given to the segmenter, as `ModalModel` gives it.",
     ]
     dataset = generate(REPORT_SEEDS, None, 200)
     truth = summary(classify(dataset), dataset.constants)

@@ -294,7 +294,21 @@ class ModeClassifier(Estimator):
 
             clauses = split_clauses(clauses, coverage, errors)
         covered = coverage(clauses)
-        rule = self._rungs(positive, negative, clauses, covered, Xp, is_pos, self.decision)
+        rule = self._ladder(positive, negative, clauses, covered, Xp, is_pos, self.decision)
+        # The encoding length judges the rule against a fresh theory (`modal.revision`);
+        # a nearest-point rule recalls every training row, so its errors there would be
+        # none whatever its clauses: it is judged by the same rule with threshold LDAs.
+        judged = rule if self.decision != "nearest" else self._ladder(
+            positive, negative, clauses, covered, Xp, is_pos, "best")
+        accepted, _ = _waterfall(judged, covered, Xp, self.cascade)
+        rule.stats["bits"] = rule_bits(judged, accepted, is_pos)
+        return rule
+
+    def _ladder(self, positive: int, negative: int, clauses: Sequence[Clause],
+                covered: np.ndarray, Xp: np.ndarray, is_pos: np.ndarray,
+                decision: str) -> PairRule:
+        """The rule's rungs (`_rungs`) and its final LDA for the positives they miss."""
+        rule = self._rungs(positive, negative, clauses, covered, Xp, is_pos, decision)
         stats = rule.stats
         accepted, _ = _waterfall(rule, covered, Xp, self.cascade, with_fn=False)
         missed = ~accepted
@@ -304,9 +318,8 @@ class ModeClassifier(Estimator):
         if is_pos.sum() and fn / is_pos.sum() > self.lda_fn_rate and min(fn, tn) >= (
             self.min_per_class
         ):
-            rule.fn_lda = self._lda().fit(Xp[missed], is_pos[missed])
-        accepted, _ = _waterfall(rule, covered, Xp, self.cascade)
-        stats["bits"] = rule_bits(rule, accepted, is_pos)
+            rule.fn_lda = FisherLDA(decision, self.ridge, self.min_per_class).fit(
+                Xp[missed], is_pos[missed])
         return rule
 
     def _rungs(self, positive: int, negative: int, clauses: Sequence[Clause],
@@ -367,9 +380,6 @@ class ModeClassifier(Estimator):
             self.pairs_.append(rule)
             self.revised_.append(how)
         return self
-
-    def _lda(self) -> FisherLDA:
-        return FisherLDA(self.decision, self.ridge, self.min_per_class)
 
     def _check_params(self) -> None:
         if self.decision not in DECISIONS:

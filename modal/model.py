@@ -42,7 +42,7 @@ from modal.model_input import (  # dataset_facts: imported from here by dynamics
     state_names,
 )
 from modal.modelfile import ModelFile
-from modal.segment import Segmenter
+from modal.segment import Segmenter, trajectory_episodes
 
 UPDATES = ("revise", "retrain")
 
@@ -223,10 +223,9 @@ class ModalModel(ModelFile, Estimator):
         last = getattr(self, "_episode_end", None)
         if not target.size:
             return np.zeros(0, dtype=np.int64)
-        current = X[:, self.target_column_]
-        before = np.concatenate([[np.nan if last is None else last[1]], target[:-1]])
-        start = int(last[0]) + 1 if last is not None else 0
-        labels = start - 1 + np.cumsum(current != before)
+        labels = trajectory_episodes(X[:, self.target_column_], target,
+                                     0 if last is None else last[0] + 1,
+                                     None if last is None else last[1])
         self._episode_end = (int(labels[-1]), float(target[-1]))
         return labels
 

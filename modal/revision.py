@@ -140,7 +140,9 @@ def acceptable(clf: ModeClassifier, covered: np.ndarray, is_pos: np.ndarray) -> 
 
 def rule_bits(rule: PairRule, accepted: np.ndarray, is_pos: np.ndarray) -> float:
     """The rule's two-part encoding length: its literals (and one rung per LDA), then
-    its errors on the pair's rows (`foilkit.learning.mdl.exception_bits`)."""
+    its errors on the pair's rows (`foilkit.learning.mdl.exception_bits`). A rule of
+    nearest-point LDAs is charged the errors of its twin with threshold LDAs
+    (`ModeClassifier._complete`): the nearest point recalls every training row."""
     from foilkit.learning import mdl
 
     size = sum(len(c.body) for c in rule.clauses) + sum(lda is not None for lda in rule.ldas)

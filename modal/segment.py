@@ -621,6 +621,20 @@ class Segmenter(Estimator):
 
 
 
+def trajectory_episodes(current: np.ndarray, target: np.ndarray, first: int = 0,
+                        previous: float | None = None) -> np.ndarray:
+    """`groups` for rows of trajectories in training order: a row whose value (`current`,
+    the modeled column) is the row before's next value (`target`) continues that row's
+    episode; the others start a new one. Labels count from `first`; `previous` is the next
+    value of the row before the first, whose episode (`first - 1`) the first row may continue.
+
+        >>> trajectory_episodes(np.array([1.0, 2.0, 5.0, 6.0]), np.array([2.0, 3.0, 6.0, 7.0]))
+        array([0, 0, 1, 1])
+    """
+    before = np.concatenate([[np.nan if previous is None else previous], target[:-1]])
+    return first - 1 + np.cumsum(current != before)
+
+
 def _grow(a: np.ndarray, cap: int, axis: int = 0) -> np.ndarray:
     shape = list(a.shape)
     old = shape[axis]

@@ -9,6 +9,7 @@ from foilkit import Atom, Const, Task, parse_clause
 from modal.classifier import FactPatterns, ModeClassifier, PairRule
 from modal.errors import ModalError, NotFittedError
 from modal.lda import FisherLDA
+from modal.revision import rule_bits
 
 
 def atom(pred: str, *args: str) -> Atom:
@@ -241,3 +242,19 @@ def test_one_false_positive_is_enough_for_a_clause_lda():
     assert rule.ldas[0] is not None
     moving_up = np.array([[0.0, 0.5, 0.0], [0.3, 0.2, -0.4]])
     assert clf.predict(moving_up, [ON_FLOOR, ON_FLOOR]).tolist() == [0, 0]
+
+
+def test_a_nearest_point_rule_is_judged_by_its_threshold_twin():
+    # Separating steps whose velocities overlap the bounces': the nearest-point LDA
+    # recalls every training row, so its errors there are none whatever the rule; the
+    # revision's fresh-theory check compares encoding lengths, which then could not
+    # tell a worse rule from a better one.
+    X, facts, modes = world(n_free=100, n_wall=0, separating=20)
+    X[-20:, 1] = -np.random.default_rng(1).uniform(0.1, 1, 20)
+    kw = {"max_fp_rate": None, "lda_fp_rate": 0.0}
+    nearest = ModeClassifier(decision="nearest", **kw).fit(X, facts, modes, "b")
+    best = ModeClassifier(decision="best", **kw).fit(X, facts, modes, "b")
+    assert nearest.pairs_[0].ldas[0].decision == "nearest"
+    assert nearest.pairs_[0].stats["bits"] == best.pairs_[0].stats["bits"]
+    errorless = rule_bits(nearest.pairs_[0], modes[modes >= 0] == 1, modes[modes >= 0] == 1)
+    assert nearest.pairs_[0].stats["bits"] > errorless

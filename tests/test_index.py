@@ -6,18 +6,9 @@ import numpy as np
 import pytest
 
 from foilkit.facts.index import KeyedIndex, Pattern
+from tests.naive_join import naive
 
 RADIX = 40
-
-
-def naive(rows, keys, out, probe):
-    """(probe row, output values) of every match, probe rows in order, matches in row order."""
-    return [
-        (i, tuple(r[p] for p in out))
-        for i, q in enumerate(probe)
-        for r in rows
-        if tuple(r[p] for p in keys) == q
-    ]
 
 
 def index_of(rows, keys, out, static, chunks=1):

@@ -6,16 +6,7 @@ import numpy as np
 
 from foilkit.facts.index import KeyedIndex, Pattern
 from foilkit.facts.joins import Table, antijoin, join, scan_join
-
-
-def naive(rows, keys, out, probe):
-    """(probe row, output values) of every match, probe rows in order, matches in row order."""
-    return [
-        (i, tuple(r[p] for p in out))
-        for i, q in enumerate(probe)
-        for r in rows
-        if tuple(r[p] for p in keys) == q
-    ]
+from tests.naive_join import naive
 
 
 def index_of(rows, keys, out):

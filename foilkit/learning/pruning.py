@@ -24,6 +24,18 @@ from .problem import Problem
 from .recursion import Measure, calls_target, measure_after
 
 
+def _proved(problem: Problem, judge: Store, tuples: np.ndarray, bodies: list[list[Lit]],
+            recursive: bool) -> np.ndarray:
+    """Which of `tuples` the clause bodies prove: by the theory's own fixpoint when it
+    is recursive, else by any one body."""
+    if recursive:
+        return least_model(bodies, problem.target, judge, tuples, goal=True)
+    covered = np.zeros(len(tuples), bool)
+    for body in bodies:
+        covered |= body_covers(judge, tuples, body)
+    return covered
+
+
 def _errors(covered_by, bodies, is_pos) -> int:
     try:
         return int((covered_by(bodies) != is_pos).sum())
@@ -52,12 +64,7 @@ def prune_theory(
     judge = Store(problem.store.facts)
 
     def covered_by(bodies: list[list[Lit]]) -> np.ndarray:
-        if recursive:
-            return least_model(bodies, problem.target, judge, tuples, goal=True)
-        covered = np.zeros(len(tuples), bool)
-        for body in bodies:
-            covered |= body_covers(judge, tuples, body)
-        return covered
+        return _proved(problem, judge, tuples, bodies, recursive)
 
     def cost(bodies: list[list[Lit]], bits: list[float]) -> float:
         try:
@@ -163,13 +170,7 @@ def sift_clauses(problem: Problem, clauses: list, grow: np.ndarray) -> list:
     recursive = problem.recursive and any(calls_target(c.body, problem.target) for c in clauses)
 
     def proved(keep: list[int]) -> np.ndarray:
-        bodies = [clauses[k].body for k in keep]
-        if recursive:
-            return least_model(bodies, problem.target, judge, positives, goal=True)
-        covered = np.zeros(len(positives), bool)
-        for body in bodies:
-            covered |= body_covers(judge, positives, body)
-        return covered
+        return _proved(problem, judge, positives, [clauses[k].body for k in keep], recursive)
 
     alive, needed = list(range(len(clauses))), set()
     try:

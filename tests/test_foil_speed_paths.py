@@ -333,3 +333,20 @@ def test_info_on_scalars_has_the_bits_of_info_on_arrays():
     scalars = np.array([[info(int(a), int(b)) for b in n] for a in p])
     assert np.array_equal(grid, scalars, equal_nan=True)
     assert info(2.5, 1.0) == float(info(np.array([2.5]), np.array([1.0]))[0])
+
+
+@pytest.mark.parametrize("per_example", [1, 3])
+def test_examples_kept_with_one_binding_each_is_the_reduction(per_example):
+    from foilkit.learning.scoring import _Examples
+
+    rng = np.random.default_rng(per_example)
+    origin = np.repeat(np.arange(30), per_example)
+    pos_rows = np.repeat(rng.random(30) < 0.4, per_example)
+    examples = _Examples(origin, pos_rows)
+    assert examples.one_each == (per_example == 1)
+    hits = rng.random((5, len(origin))) < 0.3
+    reduced = np.logical_or.reduceat(hits, examples.starts, axis=1)
+    want = (np.count_nonzero(reduced[:, : examples.n_pos], axis=1),
+            np.count_nonzero(reduced[:, examples.n_pos :], axis=1))
+    got = examples.kept(hits)
+    assert got[0].tolist() == want[0].tolist() and got[1].tolist() == want[1].tolist()

@@ -113,13 +113,16 @@ class _Examples:
         first[1:] = ordered[1:] != ordered[:-1]
         self.starts = np.flatnonzero(first)
         self.n_pos = int(np.count_nonzero(pos_rows[self.order][self.starts]))
+        # One binding per example (a clause's first literals often keep it so): each
+        # example's run is one column, and the per-example reduction is the identity.
+        self.one_each = len(self.starts) == len(ordered)
 
     def kept(self, hits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(positive, negative) examples with some hit, per row of a (m, bindings) mask."""
         if not hits.shape[1]:
             zero = np.zeros(len(hits), dtype=np.int64)
             return zero, zero
-        per_example = np.logical_or.reduceat(hits, self.starts, axis=1)
+        per_example = hits if self.one_each else np.logical_or.reduceat(hits, self.starts, axis=1)
         pos = np.count_nonzero(per_example[:, : self.n_pos], axis=1)
         return pos, np.count_nonzero(per_example[:, self.n_pos :], axis=1)
 

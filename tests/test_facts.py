@@ -298,3 +298,15 @@ def test_intern_many_numbers_new_values_in_order_of_first_appearance():
     table.intern("x")
     assert table.intern_many(["b", "x", "a", "b", 5, "a", 5]).tolist() == [1, 0, 2, 1, 3, 2, 3]
     assert table.values([1, 2, 3]) == ["b", "a", 5]
+
+
+@pytest.mark.parametrize(
+    "values",
+    [[5, 7, -3, 0], [5, 2**70, -3], [5, "a", 1.5, -3], [1, 2.0], [2**63 - 1, -(2**63)]],
+)
+def test_symbols_decode_each_kind_as_interned(values):
+    table = SymbolTable()
+    ids = table.intern_many(values)
+    decoded = table.decode(ids).tolist()
+    assert decoded == table.values(ids.tolist())
+    assert [type(v) for v in decoded] == [type(v) for v in table.values(ids.tolist())]

@@ -235,11 +235,16 @@ class SymbolTable:
         if have == len(self._values):
             return
         new = self._values[have:]
-        kinds = np.fromiter(map(_kind, new), dtype=np.int8, count=len(new))
-        ints = np.zeros(len(new), dtype=np.int64)
-        fit = np.flatnonzero(kinds == _INT)
-        if len(fit):
-            ints[fit] = np.array([new[i] for i in fit.tolist()], dtype=np.int64)
+        ints = _all_int64(new)
+        if ints is not None:
+            # Only ints (a generated graph's nodes): one conversion, no test per value.
+            kinds = np.full(len(new), _INT, dtype=np.int8)
+        else:
+            kinds = np.fromiter(map(_kind, new), dtype=np.int8, count=len(new))
+            ints = np.zeros(len(new), dtype=np.int64)
+            fit = np.flatnonzero(kinds == _INT)
+            if len(fit):
+                ints[fit] = np.array([new[i] for i in fit.tolist()], dtype=np.int64)
         objects = np.empty(len(new), dtype=object)
         objects[:] = new
         self._kinds = np.concatenate([self._kinds, kinds])
@@ -288,6 +293,16 @@ class SymbolTable:
 _INT_TABLE_MAX = 1 << 24
 _INT, _FLOAT, _OTHER = 0, 1, 2
 _INT64 = (-(1 << 63), (1 << 63) - 1)
+
+
+def _all_int64(values: list) -> np.ndarray | None:
+    """`values` as an int64 array when every one is an int that fits, else None."""
+    if set(map(type, values)) != {int}:
+        return None
+    try:
+        return np.array(values, dtype=np.int64)
+    except OverflowError:
+        return None
 
 
 def _kind(value: Value) -> int:

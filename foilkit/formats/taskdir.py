@@ -124,6 +124,15 @@ class _Examples:
     def add_all(self, key: Key, positive: bool, rows: list[tuple]) -> None:
         self.found.setdefault(key, []).extend(zip([positive] * len(rows), rows, strict=True))
 
+    def add_facts(self, facts: FactBase, positive: bool) -> None:
+        """Every fact of `facts` as an example, its ids decoded to values."""
+        by_id = facts.symbols.values_by_id
+        for key in facts.predicates():
+            ids = facts.relation(*key)
+            columns = [list(map(by_id.__getitem__, c)) for c in ids.T.tolist()]
+            self.add_all(key, positive,
+                         list(zip(*columns, strict=True)) if columns else [()] * len(ids))
+
     def line(self, label: str, key: Key, values: tuple) -> int | str:
         """The line of `label(key(values)).` in the file (error messages only)."""
         wanted = (label == "pos", key[0], values)
@@ -164,12 +173,7 @@ def _read_examples(path: Path) -> _Examples:
         chunk = "\n".join(chunk_lines)
         facts = FactBase(symbols=symbols)
         left = parse_program(chunk, filename=str(path), facts=facts)
-        by_id = symbols.values_by_id
-        for key in facts.predicates():
-            ids = facts.relation(*key)
-            columns = [list(map(by_id.__getitem__, c)) for c in ids.T.tolist()]
-            examples.add_all(key, label == "pos",
-                             list(zip(*columns, strict=True)) if columns else [()] * len(ids))
+        examples.add_facts(facts, label == "pos")
         for item in left.items:
             values = _ground_args(item)
             if values is not None:
@@ -224,8 +228,7 @@ def _tight_examples(text: str) -> _Examples | None:
     positive = np.repeat(is_pos, ends - starts + 1)
     examples = _Examples(text)
     symbols = SymbolTable()
-    for label, lines, n_lines in (("pos", positive, np.count_nonzero(is_pos)),
-                                  ("neg", ~positive, np.count_nonzero(is_neg))):
+    for label_positive, is_label, lines in ((True, is_pos, positive), (False, is_neg, ~positive)):
         block = buf[keep & lines].tobytes().decode()
         facts = FactBase(symbols=symbols)
         try:
@@ -233,12 +236,8 @@ def _tight_examples(text: str) -> _Examples | None:
                 return None
         except FastPathMiss:
             return None
-        by_id = symbols.values_by_id
-        for key in facts.predicates():
-            ids = facts.relation(*key)
-            columns = [list(map(by_id.__getitem__, c)) for c in ids.T.tolist()]
-            examples.add_all(key, label == "pos", list(zip(*columns, strict=True)))
-        examples.repeated += int(n_lines) - len(facts)
+        examples.add_facts(facts, label_positive)
+        examples.repeated += int(np.count_nonzero(is_label)) - len(facts)
     return examples
 
 

@@ -22,6 +22,7 @@ import os
 import platform
 import statistics
 import subprocess
+import sys
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -204,6 +205,13 @@ def table(header: tuple, rows: list) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
     return "\n".join(lines)
+
+
+def command_line(module: str, argv: list[str] | None) -> str:
+    """The command a results file says made it: `nice python -m MODULE` and the options,
+    from sys.argv when run as a module (`main()` then gets argv None)."""
+    given = sys.argv[1:] if argv is None else argv
+    return f"nice python -m {module}" + (" " + " ".join(given) if given else "")
 
 
 def machine() -> str:

@@ -19,13 +19,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import sys
 import time
 from datetime import UTC, datetime
 from pathlib import Path
 
 from bench.development import marked
-from bench.foil import SHARED_DATA, flip_labels, machine, table
+from bench.foil import SHARED_DATA, command_line, flip_labels, machine, table
 from foilkit import FOIL, Task
 from foilkit.fileio import atomic_write
 from foilkit.learning.task import read_tasks
@@ -134,9 +133,7 @@ def main(argv: list[str] | None = None) -> int:
     for s in args.searches:
         noise_header += [f"{s}: seeds >= 0.95", f"{s}: worst", f"{s}: CPU s (all seeds)"]
     noisy, passed = noise_rows(args.data, args.searches, args.noise_seeds, args.only)
-    # Run as a module, argv is None and the options are in sys.argv.
-    given = sys.argv[1:] if argv is None else argv
-    command = "nice python -m bench.foil_search" + (" " + " ".join(given) if given else "")
+    command = command_line("bench.foil_search", argv)
     lines = [
         "# bench.foil_search — greedy clause search against the beam, and FOIL 6's preset",
         "",

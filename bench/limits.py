@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.foil import machine, table
+from bench.foil import command_line, machine, table
 from foilkit.fileio import atomic_write
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -286,7 +286,7 @@ def main(argv: list[str] | None = None) -> int:
                            capture_output=True)
             shutil.rmtree(old, ignore_errors=True)
     limits, n_pos = time_limits(args.limits)
-    command = "nice python -m bench.limits" + (" " + " ".join(argv) if argv else "")
+    command = command_line("bench.limits", argv)
     lines = [
         "# bench.limits — time and memory limits (issue 14)",
         "",

@@ -32,7 +32,7 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-from bench.foil import SHARED_DATA, machine, table
+from bench.foil import SHARED_DATA, command_line, machine, table
 from bench.foil_search import cases
 from foilkit import FOIL
 from foilkit.fileio import atomic_write
@@ -169,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     started = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     head = machine()
     body = [line for name in args.sections for line in SECTIONS[name](args)]
-    command = "nice python -m bench.parallel" + (" " + " ".join(argv) if argv else "")
+    command = command_line("bench.parallel", argv)
     lines = [
         "# bench.parallel — work side by side: fit_each and the reproduction",
         "",

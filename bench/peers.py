@@ -36,6 +36,7 @@ import numpy as np
 
 from bench import foil_tasks
 from bench.development import DEVELOPMENT_TASKS, marked
+from bench.foil import command_line
 from bench.peer_systems import (
     CACHE,
     Run,
@@ -522,9 +523,7 @@ def main(argv: list[str] | None = None) -> int:
     startup = startup_rows(args.startup_repeats) if args.startup_repeats else []
     scorer = (f"SWI-Prolog (`{SWIPL}`), each example under a {2.0:g} s limit"
               if SWIPL else "**foilkit's own evaluator: SWI-Prolog (`swipl`) is not installed**")
-    # Run as a module, argv is None and the options are in sys.argv.
-    given = sys.argv[1:] if argv is None else argv
-    command = "nice python -m bench.peers" + (" " + " ".join(given) if given else "")
+    command = command_line("bench.peers", argv)
     parts = [
         "# bench.peers — foilkit, FOIL 6.4 and Popper side by side",
         "",

@@ -242,11 +242,10 @@ def run_process(
     import subprocess
     import tempfile
 
-    from bench.peer_systems import GNU_TIME
+    from bench.peer_systems import gnu_time_peak, under_gnu_time
 
     with tempfile.NamedTemporaryFile(mode="r", suffix=".time") as usage_file:
-        if GNU_TIME:
-            cmd = [GNU_TIME, "-f", "%M", "-o", usage_file.name, *cmd]
+        cmd = under_gnu_time(cmd, usage_file.name)
         t0 = time.perf_counter()
         proc = subprocess.Popen(
             cmd,
@@ -270,11 +269,8 @@ def run_process(
         seconds = time.perf_counter() - t0
         out = proc.stdout.read().decode() if proc.stdout else ""
         err = proc.stderr.read().decode()
-        mb = usage.ru_maxrss / 1024
         noted = usage_file.read()
-        if noted.split() and noted.split()[-1].isdigit():
-            # GNU time notes a non-zero exit on a line of its own before the figure.
-            mb = int(noted.split()[-1]) / 1024
+        mb = gnu_time_peak(noted, usage.ru_maxrss)
     code = os.waitstatus_to_exitcode(status)
     if code != 0:
         lines = err.strip().splitlines()

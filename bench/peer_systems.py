@@ -129,13 +129,26 @@ def _limit_memory() -> None:
 GNU_TIME = shutil.which("time") or ("/usr/bin/time" if Path("/usr/bin/time").exists() else None)
 
 
+def under_gnu_time(cmd: list[str], usage_path: str) -> list[str]:
+    """`cmd` run by GNU time writing its peak RSS to `usage_path`, when GNU time is here."""
+    return [GNU_TIME, "-f", "%M", "-o", usage_path, *cmd] if GNU_TIME else cmd
+
+
+def gnu_time_peak(noted: str, maxrss_kb: int) -> float:
+    """Peak RSS in MB: GNU time's figure in `noted`, else wait4's `maxrss_kb`."""
+    measured = noted.split()
+    # GNU time notes a non-zero exit on a line of its own before the figure.
+    if measured and measured[-1].isdigit():
+        return int(measured[-1]) / 1024
+    return maxrss_kb / 1024
+
+
 def run(cmd: list[str], *, timeout: float, stdin: Path | None = None, cwd: Path | None = None,
         env: dict | None = None) -> Run:
     """Run `cmd` to its end or `timeout` wall seconds, with its CPU and peak RSS."""
     with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err, \
             tempfile.NamedTemporaryFile(mode="r", suffix=".time") as usage_file:
-        if GNU_TIME:
-            cmd = [GNU_TIME, "-f", "%M", "-o", usage_file.name, *cmd]
+        cmd = under_gnu_time(cmd, usage_file.name)
         fin = open(stdin, "rb") if stdin else subprocess.DEVNULL  # noqa: SIM115
         start = time.perf_counter()
         try:
@@ -165,11 +178,8 @@ def run(cmd: list[str], *, timeout: float, stdin: Path | None = None, cwd: Path 
         err.seek(0)
         # CPU from wait4 (microseconds; it includes what GNU time waited for), the peak
         # RSS from GNU time, which has the command's own.
-        cpu, rss = usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
-        measured = usage_file.read().split()
-        if measured and measured[-1].isdigit():
-            # GNU time notes a non-zero exit on a line of its own before the figure.
-            rss = int(measured[-1]) / 1024
+        cpu = usage.ru_utime + usage.ru_stime
+        rss = gnu_time_peak(usage_file.read(), usage.ru_maxrss)
         return Run(
             out.read().decode("utf-8", "replace"),
             err.read().decode("utf-8", "replace"),

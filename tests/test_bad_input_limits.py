@@ -33,6 +33,7 @@ import pytest
 
 from foilkit import FOIL, DatalogError, FactBase, FoilkitError, Task, evaluate
 from foilkit.facts.bindings import Lit
+from foilkit.learning import covering as covering_module
 from foilkit.learning import fixpoint
 from foilkit.learning import foil as foil_module
 from foilkit.learning.theory import Theory
@@ -75,7 +76,7 @@ def test_the_deadline_stops_pruning_and_the_later_passes(monkeypatch):
     task = dag_task(40, 0.1)
     full = FOIL().fit(task)
     assert not full.timed_out_ and len(full.theory_)
-    covers, original = [], foil_module.Covering._cover
+    covers, original = [], covering_module.Covering._cover
 
     def cover_then_expire(self, *args):
         clauses = original(self, *args)
@@ -83,16 +84,16 @@ def test_the_deadline_stops_pruning_and_the_later_passes(monkeypatch):
         self._deadline = time.perf_counter() - 1
         return clauses
 
-    monkeypatch.setattr(foil_module.Covering, "_cover", cover_then_expire)
+    monkeypatch.setattr(covering_module.Covering, "_cover", cover_then_expire)
     pruned = []
-    real_prune = foil_module.prune_theory
+    real_prune = covering_module.prune_theory
 
     def prune(problem, clauses, grow, out_of_time):
         assert out_of_time()
         pruned.append(len(clauses))
         return real_prune(problem, clauses, grow, out_of_time)
 
-    monkeypatch.setattr(foil_module, "prune_theory", prune)
+    monkeypatch.setattr(covering_module, "prune_theory", prune)
     model = FOIL().fit(task)
     assert model.timed_out_
     assert len(covers) == 1, "the recursive passes ran after the deadline"
@@ -108,7 +109,7 @@ def test_flat_clauses_too_costly_to_complete_leave_the_positives_to_look_up(monk
     def too_costly(*args):
         raise FoilkitError("literal edge/2 would join 3866883 bindings into 5973229 rows")
 
-    monkeypatch.setattr(foil_module, "least_model", too_costly)
+    monkeypatch.setattr(covering_module, "least_model", too_costly)
     model = FOIL().fit(task)
     assert model.theory_.score(task)["accuracy"] == 1.0
 
@@ -129,7 +130,9 @@ def test_a_time_limit_leaves_the_recursive_pass_its_share(monkeypatch):
     """Reachability's flat pass adds one clause per path length: given the whole time limit,
     it used it all and `reach(A,B) :- edge(A,C), reach(C,B)` was never tried."""
     task = dag_task(50, 0.1)
-    monkeypatch.setattr(foil_module, "time", _TickingClock())
+    clock = _TickingClock()
+    monkeypatch.setattr(foil_module, "time", clock)
+    monkeypatch.setattr(covering_module, "time", clock)
     model = FOIL(time_limit=0.04).fit(task)
     assert model.timed_out_
     assert {str(c) for c in model.theory_.clauses} & {

@@ -382,7 +382,7 @@ def test_beam_search_finds_what_greedy_growing_misses():
 
 def test_free_determinate_variables_count_once_read():
     from foilkit.facts.bindings import Lit
-    from foilkit.learning.grow import Clause
+    from foilkit.learning.clause_state import Clause
 
     # f(A,B) :- p(A,C), q(C,D), r(B,E): p and q free determinate literals, r chosen.
     body = [Lit("p", (0, 2)), Lit("q", (2, 3)), Lit("r", (1, 4))]
@@ -406,7 +406,7 @@ def test_foil6_allowance_is_its_encode():
 
 def test_sift_clauses_drops_the_latest_clause_no_positive_needs():
     from foilkit.facts.bindings import Lit
-    from foilkit.learning.grow import Clause
+    from foilkit.learning.clause_state import Clause
     from foilkit.learning.problem import build_problem
     from foilkit.learning.pruning import sift_clauses
 

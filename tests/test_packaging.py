@@ -38,9 +38,9 @@ task = foilkit.Task.from_directory(
     / "train")
 print(foilkit.FOIL(progress=True).fit(task).theory_)
 build_parser()
-import foilkit.learning.foil
+import foilkit.learning.covering
 sys.stderr.isatty = lambda: True  # where a bar would show: without tqdm there is none
-bar = foilkit.learning.foil._progress_bar(True, 3)
+bar = foilkit.learning.covering._progress_bar(True, 3)
 bar.update(1)
 bar.close()
 """

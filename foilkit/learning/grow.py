@@ -17,7 +17,7 @@ gains enough. Two FOIL 6 mechanisms keep one bad choice from losing a clause:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -25,6 +25,7 @@ from ..facts.bindings import Lit, covered_examples, extend
 from ..facts.joins import Table
 from . import mdl
 from .candidates import literal_shape
+from .clause_state import Clause
 from .gain import foil_gain, info
 from .problem import Problem
 from .recursion import Measure, literal_orders
@@ -44,90 +45,6 @@ _ALTS_PER_STEP = 4
 _FREE_VARS = 4
 # FOIL 6's MAXVARS: the most variables a clause being grown may name.
 _MAX_WIDTH = 52
-
-
-@dataclass
-class Clause:
-    """A clause being grown: its body, variable types and depths, bindings and cost."""
-
-    body: list[Lit]
-    var_types: list[str]
-    depths: list[int]
-    table: Table
-    # Candidates each literal was chosen from; 0 for determinate literals, which
-    # cost nothing (FOIL 6): they only name values that the clause already fixes.
-    choices: list[int] = field(default_factory=list)
-    # Where the theory's recursive literals, this clause's included, all decrease.
-    measure: Measure = field(default_factory=Measure)
-    # Per literal: a determinate literal that extended every binding exactly once. It
-    # changes no coverage, so pruning drops it unless a later literal reads one of its
-    # variables; until then its variables do not count against `max_vars`.
-    free: list[bool] = field(default_factory=list)
-
-    @property
-    def bits(self) -> float:
-        return mdl.clause_bits(self.choices)
-
-    def copy(self) -> Clause:
-        return Clause(list(self.body), list(self.var_types), list(self.depths), self.table,
-                      list(self.choices), self.measure.copy(), list(self.free))
-
-    def drop_literal(self, i: int, body: list[Lit]) -> None:
-        """Take `body`, this clause's body without its literal `i` (renumbered by
-        `candidates.without_literal`), with that literal's cost and flag gone too."""
-        self.body = body
-        del self.choices[i], self.free[i]
-
-    def var_budget(self, head: int) -> _Budget:
-        """What the clause's variables cost against `max_vars` (`_Budget`)."""
-        starts, width = [], head
-        for lit in self.body:
-            starts.append(width)
-            width += lit.new_vars(width)
-        # Backwards: a free literal is kept when a kept literal after it reads it.
-        read: set[int] = set()
-        kept = [True] * len(self.body)
-        count = head
-        for i in reversed(range(len(self.body))):
-            lit, start = self.body[i], starts[i]
-            introduced = {a for a in lit.args if a >= start} if not lit.negated else set()
-            if self.free[i] and not introduced & read:
-                kept[i] = False
-                continue
-            count += len(introduced)
-            read.update(a for a in lit.args if a < start)
-        # Forwards: reading a variable of a dropped literal keeps that literal, and the
-        # dropped literals it reads in turn.
-        masks = [0] * width
-        for i, lit in enumerate(self.body):
-            if kept[i]:
-                continue
-            start = starts[i]
-            mask = 0
-            for a in lit.args:
-                mask |= (1 << a) if a >= start else masks[a]
-            for a in lit.args:
-                if a >= start:
-                    masks[a] = mask
-        return _Budget(count, masks)
-
-
-@dataclass(frozen=True)
-class _Budget:
-    """The variables a clause keeps once its free literals that nothing reads are dropped
-    (`count`), and per variable the bit set of those that reading it would keep too."""
-
-    count: int
-    masks: list[int]
-
-    def with_literal(self, lit: Lit) -> int:
-        """The variables counted once `lit` joins the clause."""
-        width = len(self.masks)
-        extra = 0
-        for a in lit.args:
-            if a < width:
-                extra |= self.masks[a]
-        return self.count + lit.new_vars(width) + extra.bit_count()
 
 
 @dataclass

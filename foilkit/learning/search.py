@@ -28,8 +28,9 @@ import numpy as np
 
 from ..facts.bindings import covered_examples
 from . import mdl
+from .clause_state import Clause
 from .gain import info
-from .grow import Clause, Grower
+from .grow import Grower
 from .scoring import score_candidates
 
 #: Clauses the beam keeps per set of kept examples. One lost zendo2's rule (its

@@ -20,37 +20,11 @@ import numpy as np
 
 from ..language.terms import Atom, Const, Var, value_term
 from .codec import RowCodec
+from .index import KeyedIndex, Pattern
 from .rows import unique_rows, unique_values
 from .symbols import SymbolTable, Value
 
 Key = tuple[str, int]
-
-
-class _Index:
-    """Rows sorted on some columns, for `searchsorted` lookups."""
-
-    def __init__(self, rows: np.ndarray, columns: tuple[int, ...]) -> None:
-        self.columns = columns
-        if len(columns) == 1:
-            # A view: no copy of the column before sorting it.
-            keys = rows[:, columns[0] : columns[0] + 1]
-            self.order = np.argsort(keys[:, 0], kind="stable")
-        else:
-            keys = rows[:, list(columns)]
-            self.order = np.lexsort(keys.T[::-1]) if len(columns) else np.arange(len(rows))
-        self.keys = keys[self.order]
-
-    def find(self, values: Sequence[int]) -> np.ndarray:
-        """Row numbers whose indexed columns equal `values`."""
-        lo, hi = 0, len(self.keys)
-        for c, v in enumerate(values):
-            col = self.keys[lo:hi, c]
-            a = np.searchsorted(col, v, side="left")
-            b = np.searchsorted(col, v, side="right")
-            lo, hi = lo + a, lo + b
-            if lo >= hi:
-                return self.order[:0]
-        return self.order[lo:hi]
 
 
 class _Relation:
@@ -65,7 +39,7 @@ class _Relation:
         self.rows = np.empty((0, arity), dtype=np.int64)
         self.encoded: tuple[list[np.ndarray], RowCodec] | None = None
         self.pending: list[np.ndarray] = []
-        self.indexes: dict[tuple[int, ...], _Index] = {}
+        self.indexes: dict[tuple[int, ...], KeyedIndex] = {}
 
     def add(self, rows: np.ndarray) -> None:
         if len(rows):
@@ -107,11 +81,15 @@ class _Relation:
             self.indexes.clear()
         return self.rows
 
-    def index(self, columns: tuple[int, ...]) -> _Index:
+    def index(self, columns: tuple[int, ...], radix: int) -> KeyedIndex:
+        """The rows keyed on `columns`, every position an output column."""
         rows = self.settle()
         idx = self.indexes.get(columns)
         if idx is None:
-            idx = self.indexes[columns] = _Index(rows, columns)
+            pattern = Pattern(keys=columns, out=tuple(range(self.arity)))
+            # Static: built once per settled relation and probed by every point query.
+            idx = self.indexes[columns] = KeyedIndex(pattern, radix, static=True)
+            idx.extend(rows)
         return idx
 
 
@@ -306,9 +284,22 @@ class FactBase:
         for start in range(0, len(rows), size):
             yield rows[start : start + size]
 
-    def index(self, name: str, arity: int, columns: tuple[int, ...]) -> _Index | None:
+    def index(self, name: str, arity: int, columns: tuple[int, ...]) -> KeyedIndex | None:
+        """The facts of `name/arity` keyed on `columns` (the kernel's `KeyedIndex`,
+        every position an output column), built on first use; None for an unknown
+        predicate."""
         rel = self._rels.get((name, arity))
-        return None if rel is None else rel.index(columns)
+        return None if rel is None else rel.index(columns, len(self.symbols) + 1)
+
+    def _lookup(self, name: str, arity: int, columns: tuple[int, ...], ids: Sequence[int]):
+        """The rows of `name/arity` whose `columns` hold `ids`, None for an unknown
+        predicate."""
+        index = self.index(name, arity, columns)
+        if index is None or not arity:
+            return None if index is None else self.relation(name, arity)
+        keys = index.probe_keys([np.array([i], dtype=np.int64) for i in ids], 1)
+        _, cols = index.lookup(keys)
+        return np.stack(cols, axis=1)
 
     def count(self, name: str, arity: int) -> int:
         """Number of facts of `name/arity` (without decoding row keys)."""
@@ -341,8 +332,8 @@ class FactBase:
         ids = self._ids(values)
         if ids is None:
             return False
-        idx = self.index(name, len(values), tuple(range(len(values))))
-        return idx is not None and len(idx.find(ids)) > 0
+        found = self._lookup(name, len(values), tuple(range(len(values))), ids)
+        return found is not None and len(found) > 0
 
     def contains(self, atom: Atom) -> bool:
         """Whether the ground `atom` is stored."""
@@ -381,12 +372,12 @@ class FactBase:
         ids = self._ids(bound_vals)
         if ids is None:
             return first, None
-        rows = self.relation(atom.pred, atom.arity)
         if bound_cols:
-            idx = self.index(atom.pred, atom.arity, tuple(bound_cols))
-            if idx is None:
+            rows = self._lookup(atom.pred, atom.arity, tuple(bound_cols), ids)
+            if rows is None:
                 return first, None
-            rows = rows[idx.find(ids)]
+        else:
+            rows = self.relation(atom.pred, atom.arity)
         for a, b in same:
             rows = rows[rows[:, b] == rows[:, a]]
         return first, rows

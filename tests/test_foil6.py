@@ -4,7 +4,7 @@ import pytest
 
 from foilkit import TaskError
 from foilkit.facts.factbase import FactBase
-from foilkit.formats.foil6 import split_unescaped
+from foilkit.formats.foil6_syntax import split_unescaped
 from foilkit.language.terms import Atom, Const
 from foilkit.learning.foil6_writer import format_foil6, write_foil6
 from foilkit.learning.task import Task, parse_foil6

@@ -40,57 +40,30 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
 from ..errors import TaskError
 from ..facts.factbase import FactBase
 from ..facts.symbols import SymbolTable
-from ..language.terms import Value
 from ..messages import count, format_example, listing
+from .foil6_syntax import (
+    FLOAT,
+    HEADER,
+    MISSING,
+    RelationDecl,
+    TypeDecl,
+    constant,
+    split_unescaped,
+    uncommented,
+    unescape,
+)
 
 if TYPE_CHECKING:
     from ..learning.task import Task
 
 Key = tuple[str, int]
 T = TypeVar("T")
-
-_HEADER = re.compile(r"(\*?)([^\s(),;:*#][^\s(),;:]*)\s*\(([^()]*)\)\s*(\S*)\s*\Z")
-_INT = re.compile(r"[-+]?\d+\Z")
-_FLOAT = re.compile(r"[-+]?(\d+\.\d*|\.\d+|\d+)([eE][-+]?\d+)?\Z")
-MISSING = "?"
-
-
-@dataclass
-class _Type:
-    name: str
-    line: int
-    ordered: bool = False
-    continuous: bool = False
-    constants: list[Value] = field(default_factory=list)
-    theory: list[Value] = field(default_factory=list)
-    members: set[Value] = field(default_factory=set)  # the constants, for membership
-
-
-@dataclass
-class _Relation:
-    name: str
-    types: tuple[str, ...]
-    line: int
-    background: bool
-    modes: list[tuple[str, ...]]
-    pos: list[tuple] = field(default_factory=list)
-    neg: list[tuple] | None = None
-    pos_lines: list[int] = field(default_factory=list)
-    neg_lines: list[int] = field(default_factory=list)
-    test_pos: list[tuple] = field(default_factory=list)
-    test_neg: list[tuple] = field(default_factory=list)
-
-    @property
-    def key(self) -> Key:
-        return (self.name, len(self.types))
-
 
 def read_foil6(path: str | Path, *, make: Callable[..., T]) -> list[T]:
     """The tasks of a `.d` file, built by `make` (the Task class; `Task.from_foil6`
@@ -99,40 +72,6 @@ def read_foil6(path: str | Path, *, make: Callable[..., T]) -> list[T]:
 
     path = Path(path)
     return parse_foil6(read_text(path, error=TaskError), filename=str(path), make=make)
-
-
-def split_unescaped(text: str, sep: str) -> list[str]:
-    """Split on `sep` where it is not escaped by a backslash; escapes stay."""
-    if "\\" not in text:
-        return text.split(sep)
-    parts, start, i = [], 0, 0
-    while i < len(text):
-        if text[i] == "\\":
-            i += 2
-            continue
-        if text[i] == sep:
-            parts.append(text[start:i])
-            start = i + 1
-        i += 1
-    parts.append(text[start:])
-    return parts
-
-
-def unescape(text: str) -> str:
-    return re.sub(r"\\(.)", r"\1", text) if "\\" in text else text
-
-
-def _uncommented(line: str) -> str:
-    return split_unescaped(line, "|")[0] if "|" in line else line
-
-
-def _constant(token: str) -> Value:
-    # Numbers written as numbers become numbers, so theories print `B = 0`.
-    if _INT.match(token):
-        return int(token)
-    if _FLOAT.match(token) and "." in token:
-        return float(token)
-    return token
 
 
 class _Reader:
@@ -144,10 +83,10 @@ class _Reader:
         self.lines, self.numbers = [], []
         for number, line in enumerate(text.splitlines(), 1):
             if not line.lstrip().startswith("|"):
-                self.lines.append(_uncommented(line))
+                self.lines.append(uncommented(line))
                 self.numbers.append(number)
-        self.types: dict[str, _Type] = {}
-        self.relations: dict[str, _Relation] = {}
+        self.types: dict[str, TypeDecl] = {}
+        self.relations: dict[str, RelationDecl] = {}
         self.warnings: list[str] = []
         self.missing: list[int] = []
 
@@ -168,7 +107,7 @@ class _Reader:
                 blank_seen = bool(self.relations)
                 i += 1
                 continue
-            header = _HEADER.match(text)
+            header = HEADER.match(text)
             if header and ":" not in text.split("(")[0]:
                 i = self._relation(i, header)
             elif not self.relations and ":" in text:
@@ -209,7 +148,7 @@ class _Reader:
         name = name.strip()
         if not sep or not name:
             raise self.error(start + 1, f"a type is `Name: a, b, c.`, not {text!r}")
-        kind = _Type(name.lstrip("*#"), start + 1, ordered=name.startswith("*"))
+        kind = TypeDecl(name.lstrip("*#"), start + 1, ordered=name.startswith("*"))
         if kind.name in self.types:
             raise self.error(
                 start + 1,
@@ -225,7 +164,7 @@ class _Reader:
                 token = unescape(raw[1:] if theory else raw).strip()
                 if not token:
                     raise self.error(start + 1, f"empty constant in type {kind.name}")
-                value = _constant(token)
+                value = constant(token)
                 kind.constants.append(value)
                 kind.members.add(value)
                 if theory:
@@ -258,7 +197,7 @@ class _Reader:
                     f"for each of its {len(types)} arguments",
                 )
             modes.append(tuple("in" if c == "#" else "out" for c in key))
-        rel = _Relation(name, types, line, bool(star), modes)
+        rel = RelationDecl(name, types, line, bool(star), modes)
         i += 1
         negative = False
         while True:
@@ -285,7 +224,7 @@ class _Reader:
         self.relations[name] = rel
         return i
 
-    def _tuple(self, text: str, rel: _Relation, line: int) -> tuple | None:
+    def _tuple(self, text: str, rel: RelationDecl, line: int) -> tuple | None:
         raw = split_unescaped(text, ",")
         if len(raw) != len(rel.types):
             raise self.error(
@@ -301,13 +240,13 @@ class _Reader:
                 return None
             kind = self.types[type_name]
             if kind.continuous:
-                if not _FLOAT.match(token):
+                if not FLOAT.match(token):
                     raise self.error(
                         line, f"{token!r} is not a number (type {type_name} is continuous)"
                     )
                 values.append(float(token))
                 continue
-            value = _constant(token)
+            value = constant(token)
             if value not in kind.members:
                 raise self.error(line, f"{token!r} is not a constant of type {type_name}")
             values.append(value)
@@ -397,7 +336,7 @@ class _Reader:
             )
         return tasks
 
-    def _check_examples(self, rel: _Relation) -> None:
+    def _check_examples(self, rel: RelationDecl) -> None:
         if not rel.pos:
             raise self.error(rel.line, f"relation {rel.name} has no positive tuples to learn from")
         if rel.neg:

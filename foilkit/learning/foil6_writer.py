@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 from ..errors import TaskError
 from ..facts.rows import unique_values
 from ..fileio import atomic_write
-from ..formats.foil6 import MISSING
+from ..formats.foil6_syntax import MISSING
 from ..language.terms import Value
 from .problem import build_problem
 

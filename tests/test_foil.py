@@ -12,7 +12,12 @@ from bench.foil import flip_labels
 from foilkit import FOIL, Task, TaskError, evaluate, parse_program
 from foilkit.commands.examples import find_example
 from foilkit.facts.factbase import FactBase
+from foilkit.facts.joins import Table
 from foilkit.language.terms import Atom, Const
+from foilkit.learning import mdl
+from foilkit.learning.problem import build_problem
+from foilkit.learning.scoring import score_candidates
+from foilkit.learning.task import parse_foil6
 from tests.shared_data import DATA, require
 
 ILP = DATA / "ilp"
@@ -59,6 +64,41 @@ def test_numeric_threshold_on_zendo():
     comparisons = [lit.atom for lit in clause.body if lit.atom.is_comparison]
     assert len(comparisons) == 1 and comparisons[0].pred == "=<"
     assert 0.3 < comparisons[0].args[1].value <= 0.45
+
+
+GROWS = "S: continuous.\n\ngrows(S,S)\n1,2\n2,5\n0.5,3\n4,7\n;\n2,1\n5,2\n3,0.5\n7,4\n.\n"
+
+
+def test_order_between_two_continuous_variables():
+    # FOIL 6's `A > B` (GTVAR): no threshold on either argument alone separates these.
+    (task,) = parse_foil6(GROWS)
+    assert str(FOIL().fit(task).theory_) == "grows(A,B) :- A =< B."
+    assert len(FOIL(thresholds=False).fit(task).theory_) == 0
+
+
+def test_a_threshold_pays_for_its_cut_once_chosen():
+    # FOIL 6 (evaluatelit.c): a continuous variable is one choice among the candidates
+    # for each side of its threshold; naming the cut adds log2(possible cuts) to that
+    # literal alone, and only once it is chosen.
+    (task,) = parse_foil6(GROWS)
+    problem = build_problem(task, recursion=False)
+    table = Table.start(problem.examples)
+    scored, bits = score_candidates(problem, [], list(problem.head_types), table,
+                                    problem.is_pos[table.origin], max_vars=4)
+    thresholds = [s for s in scored if s.lit.const is not None]
+    assert thresholds and any(s.lit.args == (0, 1) for s in scored)
+    # 2 x (A > B, A =< B) and two sides of two thresholds: 6 candidates.
+    assert bits == pytest.approx(math.log2(6))
+    assert all(s.test_bits == bits for s in scored)
+    # 7 distinct values of A (and of B) on the 8 bindings, so 6 possible cuts.
+    assert all(s.cut_bits == pytest.approx(math.log2(6)) for s in thresholds)
+
+
+def test_clause_bits_discount_each_literal_by_its_place():
+    # FOIL 6's CodingCost: the k-th paid literal costs log2(k) less, never below 0;
+    # determinate literals (0) are free and take no place.
+    assert mdl.clause_bits([5.0, 0, 5.0, 1.0]) == pytest.approx(5.0 + 4.0 + 0.0)
+    assert mdl.added_bits([5.0, 0, 5.0], 3.0) == pytest.approx(3.0 - math.log2(3))
 
 
 @pytest.mark.parametrize("name", TASKS)

@@ -246,7 +246,7 @@ def test_grouped_candidates_and_scores_match_the_reference(which):
         if pos_rows.all() or not pos_rows.any():
             break  # FOIL stops growing here
         expected = list(reference_literals(problem, var_types, body, max_vars))
-        scored, space = score_candidates(problem, body, var_types, table, pos_rows,
+        scored, bits = score_candidates(problem, body, var_types, table, pos_rows,
                                          max_vars=max_vars, thresholds=False)
         relational = sorted((s for s in scored if not s.lit.is_comparison), key=lambda s: s.order)
         # Scoring keeps the candidates that gain or are determinate, in enumeration order.
@@ -266,7 +266,8 @@ def test_grouped_candidates_and_scores_match_the_reference(which):
             assert s.newest == max((a for a in s.lit.args if a < width), default=0)
             assert s.rank == (round(s.gain, 9), s.new_vars, not s.lit.negated, -s.newest,
                               -s.order)
-        assert space >= len(scored)
+        # Without thresholds every candidate costs the same: its choice among them all.
+        assert {s.bits for s in scored} <= {bits} and 2**bits >= len(scored)
         # Grow the clause by a random positive literal that keeps both labels.
         options = [lit for lit, (_, ext, _) in zip(expected, reference, strict=True)
                    if not lit.negated and 0 < ext < 5000]

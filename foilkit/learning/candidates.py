@@ -273,21 +273,27 @@ def _matches_any(args: np.ndarray, existing: Sequence[tuple[int, ...]], width: i
 
 
 def comparison_literals(
-    problem: Problem, var_types: Sequence[str], body: Sequence[Lit], *, equality: bool = True
+    problem: Problem, var_types: Sequence[str], body: Sequence[Lit], *, equality: bool = True,
+    order: bool = False,
 ) -> Iterator[Lit]:
-    """`X = Y`, `X \\= Y` within a type, and `X = c`, `X \\= c` for theory constants."""
+    """`X = Y`, `X \\= Y` within a type, and `X = c`, `X \\= c` for theory constants;
+    with `order`, `X > Y` and `X =< Y` between two variables of one continuous type
+    (FOIL 6's `GTVAR`)."""
     present = set(body)
     values = problem.store.symbols.value
     for x, tx in enumerate(var_types):
         if tx == EXAMPLE:
             continue
-        if equality and tx not in problem.continuous:
-            for y in range(x + 1, len(var_types)):
-                if var_types[y] == tx:
-                    for op in ("=", "\\="):
-                        lit = Lit(op, (x, y))
-                        if lit not in present:
-                            yield lit
+        if tx in problem.continuous:
+            ops = (">", "=<") if order else ()
+        else:
+            ops = ("=", "\\=") if equality else ()
+        for y in range(x + 1, len(var_types)):
+            if ops and var_types[y] == tx:
+                for op in ops:
+                    lit = Lit(op, (x, y))
+                    if lit not in present:
+                        yield lit
         for ident in problem.constants.get(tx, ()):
             for op in ("=", "\\="):
                 lit = Lit(op, (x,), const=values(int(ident)))

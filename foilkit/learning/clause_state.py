@@ -24,9 +24,9 @@ class Clause:
     var_types: list[str]
     depths: list[int]
     table: Table
-    # Candidates each literal was chosen from; 0 for determinate literals, which
-    # cost nothing (FOIL 6): they only name values that the clause already fixes.
-    choices: list[int] = field(default_factory=list)
+    # Each literal's bits (`Scored.bits`); 0 for determinate literals, which cost
+    # nothing (FOIL 6): they only name values that the clause already fixes.
+    costs: list[float] = field(default_factory=list)
     # Where the theory's recursive literals, this clause's included, all decrease.
     measure: Measure = field(default_factory=Measure)
     # Per literal: a determinate literal that extended every binding exactly once. It
@@ -36,17 +36,17 @@ class Clause:
 
     @property
     def bits(self) -> float:
-        return mdl.clause_bits(self.choices)
+        return mdl.clause_bits(self.costs)
 
     def copy(self) -> Clause:
         return Clause(list(self.body), list(self.var_types), list(self.depths), self.table,
-                      list(self.choices), self.measure.copy(), list(self.free))
+                      list(self.costs), self.measure.copy(), list(self.free))
 
     def drop_literal(self, i: int, body: list[Lit]) -> None:
         """Take `body`, this clause's body without its literal `i` (renumbered by
         `candidates.without_literal`), with that literal's cost and flag gone too."""
         self.body = body
-        del self.choices[i], self.free[i]
+        del self.costs[i], self.free[i]
 
     def var_budget(self, head: int) -> _Budget:
         """What the clause's variables cost against `max_vars` (`_Budget`)."""

@@ -16,7 +16,6 @@ gains enough. Two FOIL 6 mechanisms keep one bad choice from losing a clause:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,7 +52,7 @@ class _Branch:
 
     clause: Clause
     lit: Lit
-    n_candidates: int
+    cost: float
 
 
 class Grower:
@@ -108,8 +107,8 @@ class Grower:
             n0 = len(pos_rows) - p0
             if n0 == 0 or p0 == 0:
                 return False
-            scored, n_candidates = self._score(clause, pos_rows)
-            self._note_saveable(clause, scored, n_candidates)
+            scored, cheapest = self._score(clause, pos_rows)
+            self._note_saveable(clause, scored)
             best = max(scored, key=lambda s: s.rank, default=None)
             max_gain = p0 * float(info(p0, n0))
             if learner.determinate and (best is None
@@ -118,13 +117,13 @@ class Grower:
                 if added:
                     learner.trace.added(clause.body, added, None, clause.table, is_pos)
                     continue
-            choices = self._choose_literals(clause, scored, n_candidates)
+            choices = self._choose_literals(clause, scored, cheapest)
             if not choices:
                 break
             for alternative in choices[1:]:
-                self._remember(clause, alternative, n_candidates)
+                self._remember(clause, alternative)
             chosen = choices[0]
-            self.add_literal(clause, chosen.lit, n_candidates)
+            self.add_literal(clause, chosen.lit, chosen.bits)
             learner.trace.added(clause.body, 1, chosen.gain, clause.table, is_pos)
             # Literals that multiply bindings without excluding a negative example
             # are how noise makes FOIL ramble; after a few, go back and stop.
@@ -136,13 +135,13 @@ class Grower:
                 stalled += 1
                 if stalled >= learner.max_weak:
                     _, length, clause.table, n_vars = best_state
-                    del clause.body[length:], clause.choices[length:], clause.free[length:]
+                    del clause.body[length:], clause.costs[length:], clause.free[length:]
                     del clause.var_types[n_vars:], clause.depths[n_vars:]
                     break
         pos_rows = is_pos[clause.table.origin]
         return bool(len(pos_rows)) and not pos_rows.all()
 
-    def _score(self, clause: Clause, pos_rows: np.ndarray) -> tuple[list[Scored], int]:
+    def _score(self, clause: Clause, pos_rows: np.ndarray) -> tuple[list[Scored], float]:
         """The candidates within the variable budget, scored. Variables of free
         determinate literals that nothing reads yet do not count; a candidate that reads
         one pays for it and for what its literal introduced."""
@@ -150,7 +149,7 @@ class Grower:
         head = len(problem.head_types)
         budget = clause.var_budget(head)
         slack = clause.table.width - budget.count
-        scored, n_candidates = score_candidates(
+        scored, cheapest = score_candidates(
             problem, clause.body, clause.var_types, clause.table, pos_rows,
             max_vars=min(learner.max_vars + slack, self._scratch_vars()),
             negation=learner.negation, equality=learner.equality,
@@ -160,7 +159,7 @@ class Grower:
             rows = len(clause.table.origin)
             scored = [s for s in scored if (s.determinate and s.extensions == rows)
                       or budget.with_literal(s.lit) <= learner.max_vars]
-        return scored, n_candidates
+        return scored, cheapest
 
     def _scratch_vars(self) -> int:
         """The table's width limit, free determinate variables included."""
@@ -168,14 +167,16 @@ class Grower:
 
     # -- choosing literals ----------------------------------------------------------
 
-    def _choose_literals(self, clause: Clause, scored: list[Scored], n_candidates: int):
+    def _choose_literals(self, clause: Clause, scored: list[Scored], cheapest: float):
         """The allowed literals (positive gain, affordable, terminating), best first: the
         one to add, then those within `min_alt_frac` of its gain, the backups.
+        `cheapest`: the fewest bits a candidate's encoding test charges.
 
         Once the clause is accurate enough to be accepted, a literal that loses
         positive examples must save more bits on the clause's false positives than
-        it takes to encode, or it only chases noise. The positives it loses are
-        not charged: they stay open for the next clause.
+        it takes to encode (its `bits`, before the clause's discount for order), or
+        it only chases noise. The positives it loses are not charged: they stay open
+        for the next clause.
         """
         learner, total = self.learner, self._total
         covered = covered_examples(clause.table, total)
@@ -187,11 +188,12 @@ class Grower:
             return mdl.exception_bits(pos + neg, neg, 0, 0)  # the covered examples only
 
         before = errors_bits(covered_pos, n_covered - covered_pos)
-        floor = math.log2(max(n_candidates, 2)) if learner.mdl and accurate else None
-        bits = mdl.clause_bits([*clause.choices, n_candidates])
+        floor = learner.mdl and accurate
+        bits = clause.bits
         # No literal keeps more positives than the clause covers; C(n, p) peaks at
-        # p = n / 2. When even that many do not pay for the clause, none will.
-        if not self.affordable(bits, min(covered_pos, self.universe // 2)):
+        # p = n / 2. When even that many do not pay for the cheapest, none will.
+        if not self.affordable(bits + mdl.added_bits(clause.costs, cheapest),
+                               min(covered_pos, self.universe // 2)):
             return []
         ranked = sorted(scored, key=lambda s: s.rank, reverse=True)
         out: list[Scored] = []
@@ -201,19 +203,19 @@ class Grower:
                 break
             if s.extensions > learner.max_tuples:
                 continue
-            if floor is not None and s.kept_pos < covered_pos:
-                if before - errors_bits(s.kept_pos, s.kept_neg) <= floor:
+            if floor and s.kept_pos < covered_pos:
+                if before - errors_bits(s.kept_pos, s.kept_neg) <= max(s.bits, 1.0):
                     if not out:
                         return []
                     continue
-            if not self.affordable(bits, s.kept_pos):
+            if not self.affordable(bits + mdl.added_bits(clause.costs, s.test_bits), s.kept_pos):
                 continue
             if s.lit.key == self.problem.target and not self.terminates(clause, s.lit):
                 continue
             out.append(s)
         return out
 
-    def _remember(self, clause: Clause, s: Scored, n_candidates: int) -> None:
+    def _remember(self, clause: Clause, s: Scored) -> None:
         """Keep `clause` + `s.lit` as a backup, valued by its gain on the examples since
         the clause began (FOIL 6's `Remember`)."""
         value = s.kept_pos * float(info(self._p_start, self._n_start)
@@ -222,32 +224,31 @@ class Grower:
         if len(alternatives) >= self.learner.backups and (
                 not alternatives or value <= alternatives[-1][0]):
             return
-        alternatives.append((value, -len(alternatives), _Branch(clause.copy(), s.lit,
-                                                                 n_candidates)))
+        alternatives.append((value, -len(alternatives), _Branch(clause.copy(), s.lit, s.bits)))
         alternatives.sort(key=lambda a: (a[0], a[1]), reverse=True)
         del alternatives[self.learner.backups:]
 
-    def _note_saveable(self, clause: Clause, scored: list[Scored], n_candidates: int) -> None:
+    def _note_saveable(self, clause: Clause, scored: list[Scored]) -> None:
         """Remember the most accurate, then most covering, clause one literal away that is
         accurate enough to accept and pays for its bits (FOIL 6's saved clause)."""
         learner = self.learner
-        bits = mdl.clause_bits([*clause.choices, n_candidates])
+        bits = clause.bits
         best = self._saved[0] if self._saved is not None else None
         found = None
         for s in scored:
             kept = s.kept_pos + s.kept_neg
             if not s.kept_pos or s.kept_pos < learner.min_accuracy * kept:
                 continue
-            key = (s.kept_pos / kept, s.kept_pos, -bits)
+            key = (s.kept_pos / kept, s.kept_pos, -(bits + mdl.added_bits(clause.costs, s.bits)))
             if (best is not None and key <= best) or s.extensions > learner.max_tuples:
                 continue
-            if not self.affordable(bits, s.kept_pos):
+            if not self.affordable(bits + mdl.added_bits(clause.costs, s.test_bits), s.kept_pos):
                 continue
             if s.lit.key == self.problem.target and not self.terminates(clause, s.lit):
                 continue
             best, found = key, s
         if found is not None:
-            self._saved = (best, _Branch(clause.copy(), found.lit, n_candidates))
+            self._saved = (best, _Branch(clause.copy(), found.lit, found.bits))
 
     def _better_of(self, clause: Clause) -> Clause:
         """The grown clause, or the saved one when that is more accurate, or as accurate
@@ -266,7 +267,7 @@ class Grower:
 
     def _restore(self, branch: _Branch) -> Clause:
         clause = branch.clause.copy()
-        self.add_literal(clause, branch.lit, branch.n_candidates)
+        self.add_literal(clause, branch.lit, branch.cost)
         return clause
 
     # -- determinate literals -------------------------------------------------------
@@ -315,7 +316,7 @@ class Grower:
         limit = self.learner.max_body
         return limit is not None and len(clause.body) >= limit
 
-    def add_literal(self, clause: Clause, lit: Lit, n_candidates: int, table=None,
+    def add_literal(self, clause: Clause, lit: Lit, cost: float, table=None,
                     free: bool = False) -> None:
         problem = self.problem
         width = clause.table.width
@@ -332,7 +333,7 @@ class Grower:
                     clause.var_types.append(tname)
                     clause.depths.append(depth)
         clause.body.append(lit)
-        clause.choices.append(n_candidates)
+        clause.costs.append(cost)
         clause.free.append(free)
 
     def affordable(self, bits: float, kept_pos: int) -> bool:

@@ -41,15 +41,34 @@ def clause_allowance(p: int, universe: int, allowance: float = 1.0) -> float:
     return allowance * explicit_bits(p, universe)
 
 
-def clause_bits(choices: Sequence[int]) -> float:
-    """Bits for a clause body whose i-th literal was one of `choices[i]` candidates.
+def threshold_bits(cuts: int) -> float:
+    """The bits to name one of `cuts` possible thresholds (FOIL 6.4's `PossibleCuts`:
+    the distinct values on the current bindings, less one), which a threshold literal
+    adds to the bits of its choice among the candidates (evaluatelit.c)."""
+    return math.log2(cuts) if cuts > 0 else 0.0
 
-    A choice of 0 marks a free literal (a determinate one). The order of the
-    k paid literals carries no information, so log2(k!) is taken off.
+
+def added_bits(costs: Sequence[float], bits: float) -> float:
+    """The bits a literal of `bits` adds to a clause body whose literals cost `costs`
+    (`clause_bits`): its own less log2 of its place among the paid literals."""
+    place = 1 + sum(1 for c in costs if c > 0)
+    return max(bits - math.log2(place), 0.0)
+
+
+def clause_bits(costs: Sequence[float]) -> float:
+    """Bits for a clause body whose i-th literal costs `costs[i]` bits (log2 of the
+    candidates it was chosen from, and a threshold's `threshold_bits`).
+
+    A cost of 0 marks a free literal (a determinate one). As in FOIL 6.4
+    (`CodingCost`), the k-th paid literal is charged log2(k) less, since
+    the order of the literals carries no information, and never below 0.
     """
-    paid = [c for c in choices if c > 0]
-    bits = sum(math.log2(c) for c in paid)
-    return max(bits - math.lgamma(len(paid) + 1) / math.log(2), 0.0)
+    total, place = 0.0, 0
+    for c in costs:
+        if c > 0:
+            place += 1
+            total += max(c - math.log2(place), 0.0)
+    return total
 
 
 def exception_bits(covered: int, fp: int, uncovered: int, fn: int) -> float:

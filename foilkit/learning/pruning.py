@@ -129,8 +129,8 @@ def prune_theory(
                 trial = without_literal(clause.body, i, len(problem.head_types))
                 if not trial:
                     continue
-                choices = clause.choices[:i] + clause.choices[i + 1 :]
-                new_bits = [*bits[:k], mdl.clause_bits(choices), *bits[k + 1 :]]
+                costs = clause.costs[:i] + clause.costs[i + 1 :]
+                new_bits = [*bits[:k], mdl.clause_bits(costs), *bits[k + 1 :]]
                 trial_bodies = [*bodies[:k], trial, *bodies[k + 1 :]]
                 new = cost(trial_bodies, new_bits)
                 if new < current and terminates(trial, trial_bodies):

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..facts.bindings import BATCH_CELLS, Lit, extension_counts, iter_batch_counts
 from ..facts.joins import Table
+from . import mdl
 from .candidates import comparison_literals, relation_candidates, threshold_vars
 from .gain import short_cut, threshold_gains
 from .problem import Problem
@@ -37,6 +38,12 @@ class Scored:
     # Examples (not bindings) that keep a binding once the literal joins the clause.
     kept_pos: int = 0
     kept_neg: int = 0
+    # The literal's bits in the clause's encoding (log2 of the candidates, and for a
+    # threshold its cut's `mdl.threshold_bits`), and of them the cut's, which FOIL 6
+    # charges once the literal is chosen but not in the test of whether the clause
+    # may take it (`test_bits`).
+    bits: float = 0.0
+    cut_bits: float = 0.0
     # Ties go to more new variables, then to positive literals, then to literals on
     # variables nearer the head (which read more simply), then to the first found.
     # Fixed at creation (the learner sorts by it more than once); computed from the
@@ -49,6 +56,12 @@ class Scored:
                 round(self.gain, 9), self.new_vars, not self.lit.negated, -self.newest,
                 -self.order,
             )
+
+    @property
+    def test_bits(self) -> float:
+        """The bits the encoding test charges for this literal (FOIL 6's `LitBits` when
+        `NewClauseBits` is set, before a threshold's cut is known)."""
+        return self.bits - self.cut_bits
 
 
 def _gains(t, p1, n1, p0: int, n0: int) -> np.ndarray:
@@ -140,15 +153,22 @@ def score_candidates(
     thresholds: bool = True,
     depths: Sequence[int] | None = None,
     max_depth: int | None = None,
-) -> tuple[list[Scored], int]:
-    """The candidate literals that gain or are determinate, scored by FOIL gain, and the
-    size of the whole candidate space."""
+) -> tuple[list[Scored], float]:
+    """The candidate literals that gain or are determinate, scored by FOIL gain, each
+    with its bits (`Scored.bits`), and the bits of a choice among the candidates, the
+    fewest any candidate's encoding test charges (`Scored.test_bits`)."""
     width = table.width
     p0 = int(pos_rows.sum())
     n0 = len(pos_rows) - p0
     scored: list[Scored] = []
     groups, n = relation_candidates(problem, var_types, body, max_vars=max_vars,
                                     negation=negation, depths=depths, max_depth=max_depth)
+    singles: list[Lit] = list(comparison_literals(problem, var_types, body, equality=equality,
+                                                  order=thresholds))
+    cut_vars = threshold_vars(problem, var_types) if thresholds else []
+    # One uniform code over the candidates: a threshold counts once for each side, as
+    # FOIL 6 counts one argument list per variable; the cut is named apart (below).
+    bits = math.log2(max(n + len(singles) + 2 * len(cut_vars), 1))
     # Positive bindings first, so that each literal's counts split into two views.
     examples = _Examples(table.origin, pos_rows)
     order = examples.order
@@ -184,8 +204,8 @@ def score_candidates(
                 # Many candidates share a gain (often 0): round each value once.
                 rounded = {g: round(g, 9) for g in set(gains)}
                 scored += [
-                    Scored(lits[i], gain, added, ext, d, newest[i], place,
-                           kp, kn, (rounded[gain], added, not negated, -newest[i], -place))
+                    Scored(lits[i], gain, added, ext, d, newest[i], place, kp, kn, bits, 0.0,
+                           (rounded[gain], added, not negated, -newest[i], -place))
                     for i, gain, ext, d, place, kp, kn in zip(
                         (picked + rows.start).tolist(),
                         gains,
@@ -197,18 +217,17 @@ def score_candidates(
                         strict=True,
                     )
                 ]
-    singles: list[Lit] = list(comparison_literals(problem, var_types, body, equality=equality))
-    space = n + len(singles)
-    if thresholds:
-        for var in threshold_vars(problem, var_types):
-            values = problem.store.numeric(table.cols[var])
-            lows, highs, gain_le, gain_gt = threshold_gains(values, pos_rows, p0, n0)
-            # Only the best cut of each kind is kept, but any cut could have been chosen.
-            space += 2 * len(lows)
-            for op, gains in (("=<", gain_le), (">", gain_gt)):
-                if len(gains):
-                    j = int(np.argmax(gains))
-                    singles.append(Lit(op, (var,), const=short_cut(lows[j], highs[j])))
+    cut_bits: dict[Lit, float] = {}
+    for var in cut_vars:
+        values = problem.store.numeric(table.cols[var])
+        lows, highs, gain_le, gain_gt = threshold_gains(values, pos_rows, p0, n0)
+        # Only the best cut of each kind is kept, but any cut could have been chosen.
+        for op, gains in (("=<", gain_le), (">", gain_gt)):
+            if len(gains):
+                j = int(np.argmax(gains))
+                lit = Lit(op, (var,), const=short_cut(lows[j], highs[j]))
+                singles.append(lit)
+                cut_bits[lit] = mdl.threshold_bits(len(lows))
     paired = _equality_stats(singles, cols, p0, n0, examples, problem.store.symbols)
     for lit in singles:
         stats = paired.get((lit.pred, lit.args, type(lit.const), lit.const))
@@ -218,10 +237,11 @@ def score_candidates(
             kept_pos, kept_neg = examples.kept(counts[:, order] > 0)
             stats = (float(_gains(t, p1, n1, p0, n0)[0]), int(p1[0] + n1[0]), int(kept_pos[0]),
                      int(kept_neg[0]))
+        cut = cut_bits.get(lit, 0.0)
         scored.append(Scored(lit, stats[0], 0, stats[1], False, _newest(lit, width), n,
-                             stats[2], stats[3]))
+                             stats[2], stats[3], bits + cut, cut))
         n += 1
-    return scored, space
+    return scored, bits
 
 
 def _equality_stats(singles: Sequence[Lit], cols: np.ndarray, p0: int, n0: int,

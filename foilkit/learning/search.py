@@ -70,13 +70,13 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
             if learner.out_of_time():
                 break
             pos_rows = is_pos[clause.table.origin]
-            scored, n_candidates = score_candidates(
+            scored, _ = score_candidates(
                 problem, clause.body, clause.var_types, clause.table, pos_rows,
                 max_vars=learner.max_vars, negation=learner.negation,
                 equality=learner.equality, thresholds=learner.thresholds,
                 depths=clause.depths, max_depth=learner.max_depth,
             )
-            bits = mdl.clause_bits([*clause.choices, n_candidates])
+            bits = clause.bits
             ranked = sorted(scored, key=lambda s: (value(s), s.rank), reverse=True)
             taken = 0
             for s in ranked:
@@ -84,12 +84,13 @@ def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> C
                     break
                 if s.extensions > learner.max_tuples:
                     continue
-                if not grower.affordable(bits, s.kept_pos):
+                if not grower.affordable(bits + mdl.added_bits(clause.costs, s.test_bits),
+                                         s.kept_pos):
                     continue
                 if s.lit.key == problem.target and not grower.terminates(clause, s.lit):
                     continue
                 child = clause.copy()
-                grower.add_literal(child, s.lit, n_candidates)
+                grower.add_literal(child, s.lit, s.bits)
                 key = _bindings_key(child.table)
                 if key in children:
                     continue

@@ -38,7 +38,8 @@ from foilkit import Atom, Const, FactBase, SymbolTable
 
 from .errors import SceneError
 from .layout import Layout, check_contact_eps
-from .placement import PlacedScene, Placement
+from .placed_scene import PlacedScene
+from .placement import Placement
 from .predicates import PREDICATES, Pairs, Predicate
 from .scene import Scene
 

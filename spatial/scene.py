@@ -21,7 +21,7 @@ import shapely
 
 from .errors import SceneError
 from .layout import POSE, Layout, ObjectSpec, Shape, check_contact_eps, check_name
-from .placement import PlacedScene
+from .placed_scene import PlacedScene
 
 # Shared by every object without extra properties: it is read-only.
 _NO_PROPS: Mapping[str, float] = MappingProxyType({})

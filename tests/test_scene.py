@@ -182,7 +182,7 @@ def test_distances_match_shapely(pair):
 
 
 def test_point_polygon_distance_inside_on_and_outside():
-    from spatial.placement import _point_polygon, _points_polygons
+    from spatial.polygons import point_polygon, points_polygons
 
     xs, ys = [0.0, 2.0, 2.0, 0.0], [0.0, 0.0, 1.0, 1.0]
     cases = [((1.0, 0.5), 0.0), ((2.0, 0.5), 0.0), ((2.0, 1.0), 0.0), ((3.0, 0.5), 1.0),
@@ -191,7 +191,7 @@ def test_point_polygon_distance_inside_on_and_outside():
         got = set()
         # Counter-clockwise, clockwise, and padded with a repeated vertex (as blocks are).
         for ring in ((xs, ys), (xs[::-1], ys[::-1]), (xs + xs[-1:], ys + ys[-1:])):
-            got.add(_point_polygon((px, py), ring))
-            got.update(_points_polygons(np.array([px]), np.array([py]), np.array([ring[0]]),
+            got.add(point_polygon((px, py), ring))
+            got.update(points_polygons(np.array([px]), np.array([py]), np.array([ring[0]]),
                                         np.array([ring[1]])).tolist())
         assert len(got) == 1 and got.pop() == pytest.approx(want, abs=1e-15)

@@ -31,251 +31,38 @@ trained once. The model learns online, in each order's sequence.
 
 from __future__ import annotations
 
-import importlib
 import time
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from modal.errors import ModalError
+from modal.experiment_context import (
+    Context,
+    accuracies,
+    best_modes,
+    correct_picks,
+    init_worker,
+    worker_context,
+)
+from modal.experiment_settings import (
+    MODEL_PARAMS,
+    MODELS,
+    TARGETS,
+    Settings,
+    check_settings,
+    model_class,
+)
 from modal.task_pool import BACKENDS, cpu_seconds, default_jobs, run_tasks, session
 
-MODELS = ("vx", "vy")
-TARGETS = {"vx": "ball.vx", "vy": "ball.vy"}
-TIE_TOL = 1e-9
-"""Picks whose function errs by at most this much more than the best mode's are right (m/s)."""
-
-
-MODEL_PARAMS = {"features": "state", "max_fp_rate": 0.8, "min_accuracy": 0.2, "lda_fp_rate": 0.0,
-                "decision": "best", "update": "retrain"}
-"""The reproduction's ModalModel: regressions on the whole state, as the paper's system.
-
-FOIL keeps clauses down to 20% precision on their own (max_fp_rate 0.8,
-min_accuracy 0.2): a contact clause holds at a bounce and at the step after,
-so alone it is about 50% right, and its LDA (on the velocities) makes it
-exact; the model's defaults (0.5, 0.5) drop such clauses in some orders.
-Every clause with a false positive gets its LDA (lda_fp_rate 0): the step
-after a floor bounce still touches the floor, and is 1% of a clause's cover.
-The LDAs decide by a threshold on the projection ("best"), not by the
-nearest training point, which on a fast bounce can be a separating step.
-The learning curve's `partial_fit` calls retrain the classifier (update
-"retrain"; each point has at least 1.5 times the blocks of the one before,
-above `retrain_fraction`, so every point's classifier is the batch one):
-"revise", the model's default, keeps clauses learned on fewer blocks and
-errs more on vx (bench/results/modal_online.md).
-Chosen on the development seeds (`spatial.physics.DEVELOPMENT_SEEDS`)."""
-
-
-@dataclass(frozen=True)
-class Settings:
-    """Everything that decides a run. `points` are training-block counts on the curve.
-
-    `svm_max_train` and `svm_max_iter` bound every SVM baseline's training (a seeded
-    stratified sample of at most that many rows; libsvm's iterations per pair of modes):
-    unbounded, held-out sets B and C each stalled inside libsvm for over 1,600 s CPU.
-    6,000 rows keep the whole kernel matrix in the solver's cache; on the development
-    seeds no SVM fit at that size needed more than 4,600 iterations, so the iteration cap
-    stops only a solver that would not converge (results count the fits it stopped).
-    """
-
-    train_seeds: tuple[int, ...] = (0, 1, 2)
-    test_seeds: tuple[int, ...] = (100, 101, 102)
-    configs: tuple[str, ...] | None = None
-    steps: int = 200
-    orders: int = 5
-    points: tuple[int, ...] = (1, 2, 5, 10, 20, 40, 80, 120)
-    seed: int = 0
-    lwr_k: int = 300
-    svm_max_train: int | None = 6000
-    svm_max_iter: int | None = 50_000
-    model_params: Mapping[str, Any] = field(default_factory=lambda: dict(MODEL_PARAMS))
-    name: str = "full"
-
-    @classmethod
-    def full(cls, seed: int = 0) -> Settings:
-        """The paper's protocol: 120 training and 120 test blocks, 5 orders."""
-        return cls(seed=seed)
-
-    @classmethod
-    def quick(cls, seed: int = 0) -> Settings:
-        """One seed of every configuration (40 + 40 blocks): every step, in about two minutes."""
-        return cls(
-            train_seeds=(0,), test_seeds=(100,), points=(2, 5, 10, 20, 40), seed=seed,
-            name="quick",
-        )
-
-    @classmethod
-    def heldout(cls, name: str, seed: int = 0) -> Settings:
-        """The full protocol on held-out seed set `name` ("A", "B" or "C"): the claims' data."""
-        from spatial.physics import HELDOUT
-
-        if name not in HELDOUT:
-            raise ModalError(f"no held-out seed set {name!r} (there are {', '.join(HELDOUT)})")
-        sets = HELDOUT[name]
-        return cls(train_seeds=sets.train, test_seeds=sets.test, seed=seed,
-                   name=f"heldout {name}")
-
-    @classmethod
-    def tiny(cls, seed: int = 0) -> Settings:
-        """A few configurations and short blocks: seconds, for tests."""
-        return cls(
-            train_seeds=(0,), test_seeds=(100,),
-            configs=("box-right/ramp-bounce-*", "box-right/ramp-slide-down",
-                     "box-right/floor-bounce-*", "box-right/floor-roll-left",
-                     "box-right/wall-left", "box-right/rattle-air-to-wall"),
-            steps=120, orders=2, points=(4, 8), seed=seed, lwr_k=50, name="tiny",
-            # Eight short blocks are too few for whole-state regressions: a static
-            # object's pose still tells blocks apart, so modes regress on the velocities.
-            model_params={**MODEL_PARAMS, "features": "properties"},
-        )
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready: tuples become lists, so a dict read back from results.json is equal."""
-        out = {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
-        out["model_params"] = dict(self.model_params)
-        return out
-
-
-def check_settings(settings: Settings, n_blocks: int | None = None) -> None:
-    """ModalError naming the first setting that cannot run."""
-    points = settings.points
-    if not points or any(
-        isinstance(p, bool) or not isinstance(p, int | np.integer) or p < 1 for p in points
-    ):
-        raise ModalError(f"points must be positive training-block counts, got {points!r}")
-    if any(b <= a for a, b in zip(points, points[1:], strict=False)):
-        raise ModalError(f"points must increase, got {points!r}")
-    if n_blocks is not None and points[-1] > n_blocks:
-        raise ModalError(
-            f"the last curve point asks for {points[-1]} training blocks but the protocol "
-            f"has {n_blocks}"
-        )
-    if isinstance(settings.orders, bool) or not isinstance(settings.orders, int) or (
-        settings.orders < 1
-    ):
-        raise ModalError(f"orders must be a positive integer, got {settings.orders!r}")
-    if not isinstance(settings.lwr_k, int) or settings.lwr_k < 1:
-        raise ModalError(f"lwr_k must be a positive integer, got {settings.lwr_k!r}")
-
-
-def model_class() -> type | None:
-    """`modal.model.ModalModel`, or None while that module does not exist."""
-    try:
-        module = importlib.import_module("modal.model")
-    except ModuleNotFoundError as err:
-        if err.name == "modal.model":
-            return None
-        raise
-    return getattr(module, "ModalModel", None)
-
+__all__ = [
+    "MODEL_PARAMS", "MODELS", "TARGETS", "Context", "Results", "Settings", "build_context",
+    "check_settings", "correct_picks", "learned_modes", "model_class", "protocol_record", "run",
+]
 
 # ----------------------------------------------------------------- shared data
-
-
-@dataclass
-class Context:
-    """The protocol's data and everything derived from it that every task needs."""
-
-    settings: Settings
-    train: Any
-    test: Any
-    orders: tuple[np.ndarray, ...]
-    lwr_workers: int = -1
-
-    def __post_init__(self) -> None:
-        from spatial.physics import predict
-
-        lay = self.train.layout
-        self.column = {m: lay.index("ball", m) for m in MODELS}
-        self.center = (lay.index("ball", "x"), lay.index("ball", "y"))
-        self.positions = [(lay.index(o.name, "x"), lay.index(o.name, "y")) for o in lay]
-        self.names = tuple(lay.labels)
-        self.candidates = {
-            split: predict(ds.states, ds.constants)
-            for split, ds in (("train", self.train), ("test", self.test))
-        }
-        self.true = {
-            (split, m): _best(self.candidates[split][m], self.y(split, m))
-            for split in ("train", "test")
-            for m in MODELS
-        }
-        # The paper's hard vx steps: ramp and vertical bounces (not flat rolling or flying).
-        vx_true = self.true["test", "vx"]
-        self.hard = {"vx": vx_true != 0, "vy": np.ones(len(self.test), dtype=bool)}
-
-    def y(self, split: str, model: str) -> np.ndarray:
-        ds = self.train if split == "train" else self.test
-        return ds.next_states[:, self.column[model]]
-
-    def y_prev(self, model: str) -> np.ndarray:
-        return self.test.states[:, self.column[model]]
-
-    def prefix(self, key: tuple[int, ...]) -> Any:
-        return self.train.blocks(np.array(key, dtype=np.int64))
-
-    def facts(self, focus: str, k: int) -> tuple[dict[int, list], list]:
-        """Spatial facts of every step: training ones per block id, test ones in row order.
-
-        Computed once per process: every curve point of every order reuses them.
-        """
-        cache = self.__dict__.setdefault("_facts", {})
-        if (focus, k) not in cache:
-            from spatial import block_facts
-
-            train = {
-                int(b): block_facts(self.train.blocks([b]).states, self.train.layout, focus, k)
-                for b in self.train.block_ids
-            }
-            test: list = [None] * len(self.test)
-            for b in self.test.block_ids:
-                rows = np.flatnonzero(self.test.block == b)
-                for r, f in zip(rows, block_facts(self.test.states[rows], self.test.layout,
-                                                  focus, k), strict=True):
-                    test[r] = f
-            cache[focus, k] = (train, test)
-        return cache[focus, k]
-
-    def __getstate__(self) -> dict[str, Any]:
-        # Facts are cheaper to recompute in a worker than to pickle to it.
-        return {k: v for k, v in self.__dict__.items() if k != "_facts"}
-
-
-def _best(candidates: np.ndarray, y: np.ndarray) -> np.ndarray:
-    return np.argmin(np.abs(candidates - y[:, None]), axis=1)
-
-
-def correct_picks(candidates: np.ndarray, y: np.ndarray, picks: np.ndarray) -> np.ndarray:
-    """Whether each pick's function errs no more than the best mode's (+ TIE_TOL).
-
-    `candidates[i, m]` is mode m's prediction for step i; a pick of -1 (no
-    mode) or out of range is wrong.
-
-        >>> correct_picks(np.array([[1.0, 1.0], [0.0, 2.0]]), np.array([1.0, 2.0]),
-        ...               np.array([1, 0])).tolist()
-        [True, False]
-    """
-    picks = np.asarray(picks).astype(np.int64)
-    if candidates.shape[1] == 0:
-        return np.zeros(len(y), dtype=bool)
-    err = np.abs(candidates - y[:, None])
-    valid = (picks >= 0) & (picks < candidates.shape[1])
-    chosen = err[np.arange(len(y)), np.where(valid, picks, 0)]
-    return valid & (chosen <= err.min(axis=1) + TIE_TOL)
-
-
-_CTX: Context | None = None
-
-
-def _init_worker(ctx: Context, threads: int | None) -> None:
-    global _CTX
-    if threads is not None:
-        from threadpoolctl import threadpool_limits
-
-        # Orders run side by side; one BLAS thread each keeps the cores from thrashing.
-        threadpool_limits(threads)
-    _CTX = ctx
 
 
 # ----------------------------------------------------------------------- tasks
@@ -291,7 +78,7 @@ def _lwr_task(key: tuple[int, ...]) -> dict[str, Any]:
     from modal.baselines import LocallyWeightedRegression
     from modal.metrics import error_ratio
 
-    ctx = _CTX
+    ctx = worker_context()
     train = ctx.prefix(key)
     Y = np.c_[[train.next_states[:, ctx.column[m]] for m in MODELS]].T
     lwr = LocallyWeightedRegression(
@@ -315,10 +102,10 @@ def _classifier_task(kind: str, model: str, key: tuple[int, ...]) -> dict[str, A
     from modal.baseline_classifiers import NearestNeighbourModeClassifier, SVMModeClassifier
     from spatial.physics import predict
 
-    ctx = _CTX
+    ctx = worker_context()
     train = ctx.prefix(key)
     y = train.next_states[:, ctx.column[model]]
-    modes = _best(predict(train.states, train.constants)[model], y)
+    modes = best_modes(predict(train.states, train.constants)[model], y)
     if kind == "svm":
         clf = SVMModeClassifier(
             center=ctx.center, positions=ctx.positions, max_train=ctx.settings.svm_max_train,
@@ -330,7 +117,7 @@ def _classifier_task(kind: str, model: str, key: tuple[int, ...]) -> dict[str, A
     pred_w, pred_c, picks = _timed(lambda: clf.predict(ctx.test.states))
     right = correct_picks(ctx.candidates["test"][model], ctx.y("test", model), picks)
     out = {
-        "accuracy": _accuracies(ctx, model, right),
+        "accuracy": accuracies(ctx, model, right),
         "time": {f"{kind} fit": (fit_w, fit_c), f"{kind} predict": (pred_w, pred_c)},
     }
     if kind == "svm":
@@ -338,17 +125,10 @@ def _classifier_task(kind: str, model: str, key: tuple[int, ...]) -> dict[str, A
     return out
 
 
-def _accuracies(ctx: Context, model: str, right: np.ndarray) -> dict[str, float]:
-    out = {"all": float(right.mean())}
-    if model == "vx":
-        out["hard"] = float(right[ctx.hard["vx"]].mean())
-    return out
-
-
 def _model_task(model: str, order: int) -> dict[str, Any]:
     from modal.metrics import error_ratio
 
-    ctx = _CTX
+    ctx = worker_context()
     cls = model_class()
     if cls is None:
         raise ModalError("modal.model.ModalModel is not available")
@@ -379,7 +159,7 @@ def _model_task(model: str, order: int) -> dict[str, Any]:
         ratios.append(error_ratio(y, pred, ctx.y_prev(model), mask=ctx.hard[model]))
         modes = learned_modes(mm, ctx.names)
         candidates = _mode_predictions(modes, ctx.test.states)
-        accs.append(_accuracies(ctx, model, correct_picks(candidates, y, np.asarray(picks))))
+        accs.append(accuracies(ctx, model, correct_picks(candidates, y, np.asarray(picks))))
         counts.append(len(modes))
         seen = n
     return {
@@ -595,7 +375,7 @@ _FUNCS: dict[str, Callable[..., dict[str, Any]]] = {
 
 def _execute(ctx: Context, tasks: list[tuple[str, tuple]], jobs: int, progress: bool,
              backend: str) -> dict[tuple[str, tuple], dict[str, Any]]:
-    return run_tasks(tasks, _FUNCS, jobs, progress, _init_worker, ctx, _failed, backend)
+    return run_tasks(tasks, _FUNCS, jobs, progress, init_worker, ctx, _failed, backend)
 
 
 def _failed(kind: str, args: tuple, err: Exception) -> dict[str, Any]:

@@ -26,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from modal.experiment_context import accuracies, correct_picks, worker_context
+
 REGRESSORS = ("lwr v'", "lwr v'-v", "linear", "hgb v'-v")
 CLASSIFIERS = ("svm", "rbf", "1nn", "knn")
 VARIANTS = (False, True)
@@ -35,12 +37,6 @@ VARIANTS = (False, True)
 def label(name: str, facts: bool) -> str:
     """`"hgb v'-v + facts"` and the like: how reports name a variant."""
     return f"{name} + facts" if facts else name
-
-
-def _ctx():
-    from modal import experiment
-
-    return experiment._CTX
 
 
 def _timed(fn):
@@ -93,7 +89,7 @@ def regression_task(name: str, facts: bool, key: tuple[int, ...]) -> dict[str, A
     from modal.baselines_practical import BoostedChange, FactLinearRegression
     from modal.metrics import error_ratio
 
-    ctx = _ctx()
+    ctx = worker_context()
     models = ("vx", "vy")
     cols = [ctx.column[m] for m in models]
     rows, states, Xtr, Xte, Ftr, Fte = _inputs(ctx, key, facts)
@@ -126,9 +122,8 @@ def classifier_task(kind: str, facts: bool, model: str, key: tuple[int, ...]) ->
     """Accuracy (All, and Hard for vx) of mode classifier `kind` trained on `key`."""
     from modal.baseline_classifiers import NearestNeighbourModeClassifier, SVMModeClassifier
     from modal.baselines_practical import TunedModeClassifier
-    from modal.experiment import _accuracies, correct_picks
 
-    ctx = _ctx()
+    ctx = worker_context()
     rows, _, Xtr, Xte, Ftr, Fte = _inputs(ctx, key, facts)
     modes = ctx.true["train", model][rows]
 
@@ -150,7 +145,7 @@ def classifier_task(kind: str, facts: bool, model: str, key: tuple[int, ...]) ->
 
     t, (clf, picks, params) = _timed(fit_predict)
     right = correct_picks(ctx.candidates["test"][model], ctx.y("test", model), picks)
-    out = {"accuracy": _accuracies(ctx, model, right), "params": params,
+    out = {"accuracy": accuracies(ctx, model, right), "params": params,
            "time": {f"{label(kind, facts)} ({model})": t}}
     if kind in ("svm", "rbf"):
         out["svm fit"] = {"rows": len(rows), "converged": clf.converged_}

@@ -64,11 +64,9 @@ def private_uses(root: Path = ROOT) -> list[str]:
 
 
 # Known and left to the reproduction's owner (issue 16), who is reworking these modules:
-# the revision of a pair rule calls the classifier's steps, the baselines read the
-# experiment's worker context. Line numbers left out, so edits elsewhere keep the list.
+# the revision of a pair rule calls the classifier's steps. Line numbers left out, so
+# edits elsewhere keep the list.
 KNOWN = {
-    "modal/experiment_baselines.py: imports _accuracies from modal.experiment",
-    "modal/experiment_baselines.py: uses experiment._CTX",
     "modal/revision.py: uses clf._foil",
     "modal/revision.py: uses clf._complete",
     "modal/revision.py: uses clf._fit_pair",

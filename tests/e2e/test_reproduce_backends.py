@@ -12,7 +12,7 @@ import sys
 import pytest
 
 from foilkit.cli import main
-from modal import experiment
+from modal import experiment, experiment_context
 from modal.errors import ModalError
 from modal.experiment import Results, Settings
 
@@ -27,7 +27,7 @@ def _measured(results: Results) -> dict:
 
 
 def _has_context() -> bool:
-    return experiment._CTX is not None
+    return experiment_context.worker_context() is not None
 
 
 @pytest.fixture(scope="module")

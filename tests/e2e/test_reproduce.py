@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from foilkit.cli import main
-from modal import experiment, report
+from modal import experiment, experiment_tasks, report
 from modal.errors import ModalError
 from modal.experiment import Settings
 
@@ -246,7 +246,8 @@ class _BrokenModel:
 def test_a_failing_model_keeps_the_baselines_and_says_so(tmp_path, monkeypatch, capsys):
     micro = experiment.Settings(**{**Settings.tiny().__dict__, "points": (4,)})
     monkeypatch.setattr(Settings, "quick", classmethod(lambda cls, seed=0: micro))
-    monkeypatch.setattr(experiment, "model_class", lambda: _BrokenModel)
+    for module in (experiment, experiment_tasks):
+        monkeypatch.setattr(module, "model_class", lambda: _BrokenModel)
     code = main(["reproduce", "--quick", "--out", str(tmp_path), "--jobs", "1"])
     assert code == 1
     assert "the model failed" in capsys.readouterr().err
@@ -272,7 +273,8 @@ def test_a_model_failing_in_one_order_is_reported_over_the_others(tmp_path, monk
 
     micro = experiment.Settings(**{**Settings.tiny().__dict__, "points": (4,)})
     monkeypatch.setattr(Settings, "quick", classmethod(lambda cls, seed=0: micro))
-    monkeypatch.setattr(experiment, "model_class", lambda: Flaky)
+    for module in (experiment, experiment_tasks):
+        monkeypatch.setattr(module, "model_class", lambda: Flaky)
     assert main(["reproduce", "--quick", "--out", str(tmp_path), "--jobs", "1"]) == 1
     assert "boom once" in capsys.readouterr().err
     data = json.loads((tmp_path / "results.json").read_text())

@@ -1,7 +1,8 @@
 """FOIL on every example directory of Popper's repository, Prolog background included,
 and (with --popper) Popper itself on the same directories, in one run.
 
-    nice python -m bench.prolog_tasks [--popper POPPER] [--popper-timeout S] [DIR]
+    nice python -m bench.prolog_tasks [--popper POPPER] [--popper-timeout S]
+        [--only NAME ...] [--out FILE] [DIR]
 
 DIR holds Popper's `examples/` (default: POPPER/examples with --popper, else
 ~/.cache/foilkit-peers/popper-examples/examples; see ../shared/reference/peers.md
@@ -16,7 +17,9 @@ interpreter in ~/.cache/foilkit-peers/popper-venv, SWI-Prolog >= 9.1 from
 by one scorer, `bench.prolog_score` (SWI-Prolog, bk.pl consulted when it holds
 Prolog), on the task's own examples (the closed world of the target's types
 where exs.pl has no negatives). CPU seconds: foilkit's worker process plus its
-swipl child (read + learn + score); Popper's whole process (wait4).
+swipl child (read + learn + score); Popper's whole process (wait4). A run with
+--only prints its report, and writes it only where --out says (never over the
+full run's bench/results/prolog_tasks.md).
 """
 
 from __future__ import annotations
@@ -262,6 +265,8 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--popper-timeout", type=float, default=60.0,
                         help="Popper's own --timeout, seconds (default 60)")
     parser.add_argument("--only", nargs="*", help="only these directories")
+    parser.add_argument("--out", type=Path,
+                        help="with --only: write the report here (repository-relative)")
     args = parser.parse_args(argv)
     root = args.examples or (args.popper / "examples" if args.popper else DEFAULT)
     dirs = sorted(p for p in root.iterdir()
@@ -285,9 +290,16 @@ def main(argv: list[str]) -> None:
     command = "nice python -m bench.prolog_tasks" + (
         f" --popper ~/.cache/foilkit-peers/{args.popper.name} --popper-timeout "
         f"{args.popper_timeout:.0f}" if args.popper else "")
+    if args.only:
+        command += " --only " + " ".join(args.only)
+        if args.out:
+            command += f" --out {args.out}"
     text = report(rows, root, args.popper, args.popper_timeout, command)
     if args.only:
         print(text)
+        if args.out:
+            atomic_write(ROOT / args.out, text)
+            print(f"wrote {args.out}")
         return
     atomic_write(RESULTS, text)
     print(f"wrote {RESULTS}")

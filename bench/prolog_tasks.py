@@ -9,8 +9,10 @@ DIR holds Popper's `examples/` (default: POPPER/examples with --popper, else
 for getting and building Popper; neither is ever copied into this repository).
 Each directory is read and learned by foilkit in a fresh subprocess (memory
 capped at 6 GB, 300 s wall limit, FOIL's own `time_limit` 120 s), twice: with
-foilkit's defaults and with `mdl=False` (no encoding-length stopping: these
-tasks have 5-20 examples, too few for any clause to pay for its bits). With
+foilkit's defaults (`mdl="auto"`: encoding-length stopping, unless the learned
+theory compresses nothing and the fit without it explains every example; the
+list tasks have 4-20 examples, too few for any clause to pay for its bits) and
+with `mdl=False`. The list tasks are the development tasks of that rule. With
 --popper, `popper.py DIR --timeout S` runs next (bench.peers' driver: its own
 interpreter in ~/.cache/foilkit-peers/popper-venv, SWI-Prolog >= 9.1 from
 ~/.cache/foilkit-peers/swipl). Every program, foilkit's and Popper's, is scored
@@ -204,6 +206,9 @@ def report(rows: list, root: Path, popper: Path | None, timeout: float, command:
         "(`bench.prolog_score`, SWI-Prolog); a note gives foilkit's own `Theory.score` "
         "where it differs. CPU s: foilkit's worker process plus its swipl child, read + "
         "learn + score; Popper's whole process, from wait4.",
+        "",
+        "Development tasks: the list tasks (marked) are the ones foilkit's default "
+        "`mdl=\"auto\"` rule was developed on; the other directories were not tuned on.",
         "",
     ]
     if popper:

@@ -273,6 +273,7 @@ def test_same_seed_same_theory():
         ({"allowance": 0}, "allowance"),
         ({"allowance": True}, "allowance"),
         ({"prune": "mdl"}, "prune"),
+        ({"mdl": "yes"}, "mdl"),
     ],
 )
 def test_bad_hyperparameters(params, message):
@@ -433,6 +434,26 @@ def test_free_determinate_variables_count_once_read():
     assert budget.with_literal(Lit("s", (2, 5))) == 5  # reading C keeps p
     assert budget.with_literal(Lit("s", (3, 5))) == 6  # reading D keeps q, and q reads C
     assert budget.with_literal(Lit("s", (3,), negated=True)) == 5
+
+
+def test_too_few_examples_for_the_encoding_fall_back_on_consistency():
+    # Three objects a part of which is red and a part big, against three that lack one:
+    # listing 3 positives among 6 takes 7 bits, fewer than any clause that separates
+    # them, so the encoding-length stopping leaves no clause; "auto" then takes the fit
+    # without it, which explains every example.
+    bk = FactBase()
+    parts = {"a": ("r", "b"), "b": ("rb", "x"), "c": ("x", "rb"),
+             "d": ("r", "x"), "e": ("x", "b"), "f": ("x", "y")}
+    for obj, kinds in parts.items():
+        for i, kind in enumerate(kinds):
+            bk.add_tuples("part", [(obj, f"{obj}{i}")])
+            for pred, letter in (("red", "r"), ("big", "b")):
+                if letter in kind:
+                    bk.add_tuples(pred, [(f"{obj}{i}",)])
+    task = Task(bk, "t", 1, pos=[("a",), ("b",), ("c",)], neg=[("d",), ("e",), ("f",)])
+    assert len(FOIL(mdl=True).fit(task).theory_) == 0
+    assert FOIL().fit(task).score(task) == 1.0
+    assert str(FOIL().fit(task).theory_) == str(FOIL(mdl=False).fit(task).theory_)
 
 
 def test_foil6_allowance_is_its_encode():

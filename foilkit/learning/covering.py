@@ -37,6 +37,10 @@ from .trace import Trace
 # Literals per clause of the beam search when the task sets no max_body.
 _BEAM_DEPTH = 6
 
+# What a theory must save on the empty one's code to count as compressing the examples:
+# less than a bit is below what the encoding tells apart (as for the grower's near ties).
+_SAVED_BITS = 1.0
+
 # Head tuples up to which the partial definition is completed over the whole type domain.
 _UNIVERSE_LIMIT = 200_000
 
@@ -48,11 +52,16 @@ class Covering:
     It holds the estimator's hyper-parameters as attributes of its own (the
     growers and the beam read them there), with `max_body`, `max_vars` (hidden
     argument included) and `negation` resolved for this task; `trace` and
-    `out_of_time()` serve the growers too. `run` returns the learned Theory.
+    `out_of_time()` serve the growers too. `run` returns the learned Theory and
+    sets `exact_` (it fits every training example) and `compresses_` (under `mdl`,
+    whether a theory with training errors encodes the examples in fewer bits than
+    the empty one, which lists the positives; None when not asked).
     """
 
-    def __init__(self, params: Estimator, task: Task, start: float) -> None:
+    def __init__(self, params: Estimator, task: Task, start: float,
+                 use_mdl: bool | None = None) -> None:
         self.__dict__.update(params.get_params(deep=False))
+        self.mdl = bool(self.mdl) if use_mdl is None else use_mdl  # "auto" runs with it first
         problem = build_problem(
             task,
             negatives=self.negatives,
@@ -84,6 +93,12 @@ class Covering:
         self._universe = int(grow.sum())
         clauses = self._learn(problem, grow, test, max_clauses)
         self.timed_out_ = self.timed_out_ or self._pass_cut
+        cost = self._theory_cost(problem, clauses, grow)
+        self.exact_ = cost[-2] == 0
+        self.compresses_ = None
+        if self.mdl and not self.exact_:
+            n, p = int(grow.sum()), int((problem.is_pos & grow).sum())
+            self.compresses_ = cost[0] < mdl.theory_bits([], 0, 0, n, p) - _SAVED_BITS
         # Every head variable bound by a positive literal: the theory runs as a program.
         bodies = [bind_head_variables(problem, c.body, problem.examples[grow]) for c in clauses]
         return Theory(

@@ -40,7 +40,11 @@ class FOIL(Estimator):
     clause (head arity + 12), `max_clauses`; `min_accuracy` of an accepted
     clause; `mdl` encoding-length stopping and pruning, a clause growing only
     while its bits stay under `allowance` times those of listing the positives it
-    covers among all the training examples (FOIL 6.4: 1.1); `negatives` "auto"
+    covers among all the training examples (FOIL 6.4: 1.1): True, False, or "auto"
+    (the default: True, unless the examples are too few for the encoding to pay for
+    any theory — the learned one leaves training errors yet encodes the examples in
+    no fewer bits than listing their positives — and the fit without it explains
+    every training example; then that one, the data being consistent); `negatives` "auto"
     (given when the task has them), "given" or "closed_world", with
     `max_negatives` sampled by `seed`; `negation` True (negated literals,
     their new variables anonymous: `\\+ parent(A,_)`), "bound" (over the
@@ -93,7 +97,7 @@ class FOIL(Estimator):
         max_vars: int | None = None,
         max_clauses: int | None = None,
         min_accuracy: float = 0.8,
-        mdl: bool = True,
+        mdl: bool | str = "auto",
         allowance: float = 1.0,
         negatives: str = "auto",
         max_negatives: int = 20000,
@@ -170,6 +174,11 @@ class FOIL(Estimator):
                             f"{type(task).__name__}")
         covering = Covering(self, task, start)
         self.theory_ = covering.run()
+        if self.mdl == "auto" and covering.compresses_ is False and not covering.timed_out_:
+            consistent = Covering(self, task, start, use_mdl=False)
+            theory = consistent.run()
+            if consistent.exact_:
+                covering, self.theory_ = consistent, theory
         self.n_examples_ = len(covering.problem.examples)
         self.timed_out_ = covering.timed_out_
         self.seconds_ = time.perf_counter() - start
@@ -212,6 +221,8 @@ class FOIL(Estimator):
         if self.negation not in (True, False, "bound", "auto"):
             raise TaskError(f"FOIL: negation must be True, False, 'bound' or 'auto', not "
                             f"{self.negation!r}")
+        if self.mdl not in (True, False, "auto"):
+            raise TaskError(f"FOIL: mdl must be True, False or 'auto', not {self.mdl!r}")
         if self.prune not in (True, False, "foil6"):
             raise TaskError(f"FOIL: prune must be True, False or 'foil6', not {self.prune!r}")
         if isinstance(self.allowance, bool) or not isinstance(self.allowance, int | float) \

@@ -406,7 +406,9 @@ def test_printed_theories_run_as_datalog_programs():
 
 def test_beam_search_finds_what_greedy_growing_misses():
     zendo2 = Task.from_directory(DATA / "popper" / "zendo2")
-    greedy = FOIL(search="greedy").fit(zendo2).theory_.score(zendo2)["accuracy"]
+    # Under the encoding's stopping (mdl=True): "auto" would fall back on the greedy fit
+    # without it, which explains every example with clauses that do not pay for themselves.
+    greedy = FOIL(search="greedy", mdl=True).fit(zendo2).theory_.score(zendo2)["accuracy"]
     auto = FOIL().fit(zendo2).theory_.score(zendo2)["accuracy"]
     assert greedy < 0.9 and auto == 1.0
     # The rule needs `piece(A,C)`, which keeps every example, before `coord1(C,D)` can

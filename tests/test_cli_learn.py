@@ -89,15 +89,19 @@ def test_learn_json(capsys):
 
 
 def test_learn_search_option(capsys):
-    # zendo2: the greedy clause search stops at 0.870; the default also searches a beam
-    # where the greedy clause still covers negatives, and fits every example.
+    # zendo2: the greedy clause search stops at 0.870 under the encoding's stopping, and
+    # the default mdl="auto" then takes its fit without it, 30 clauses; the default search
+    # also searches a beam where the greedy clause still covers negatives, and fits every
+    # example with 2.
     zendo2 = str(require(DATA / "popper" / "zendo2"))
-    accuracy = {}
+    clauses = {}
     for search in ("greedy", "auto"):
         code, out, _ = run(capsys, "learn", zendo2, "--json", "--quiet", "--search", search)
         assert code == 0
-        accuracy[search] = json.loads(out)["train"]["accuracy"]
-    assert accuracy["greedy"] < 0.9 < accuracy["auto"] == 1.0
+        result = json.loads(out)
+        assert result["train"]["accuracy"] == 1.0
+        clauses[search] = len(parse_program(result["theory"]).clauses)
+    assert clauses["auto"] == 2 < 8 < clauses["greedy"]
     with pytest.raises(SystemExit):
         run(capsys, "learn", zendo2, "--search", "complete")
     assert "invalid choice: 'complete'" in capsys.readouterr().err

@@ -154,11 +154,12 @@ class FOIL(Estimator):
     @classmethod
     def foil6(cls, **params) -> FOIL:
         """FOIL with FOIL 6.4's defaults (its `-a 80 -f 80 -g 80 -d 4 -w 3 -t 20 -V 52`),
-        its clause allowance and its pruning, where foilkit has the option; `params`
-        override them."""
+        its clause allowance, its encoding-length stopping always (`mdl=True`) and its
+        pruning, where foilkit has the option; `params` override them."""
         defaults = dict(min_accuracy=0.8, min_alt_frac=0.8, determinate_ratio=0.8,
                         max_depth=4, max_weak=3, backups=20, max_vars=52, max_body=None,
-                        search="greedy", allowance=mdl.FOIL6_ALLOWANCE, prune="foil6")
+                        search="greedy", allowance=mdl.FOIL6_ALLOWANCE, prune="foil6",
+                        mdl=True)
         return cls(**{**defaults, **params})
 
     # -- the estimator ---------------------------------------------------------

@@ -186,7 +186,7 @@ def baselines(name: str, data: dict) -> list[str]:
                      f"{_acc(r['vy']['all'])} |")
     budget = data["baselines"].get("svm_budget")
     if budget:
-        from modal.report import svm_budget_sentence
+        from modal.report_text import svm_budget_sentence
 
         lines += ["", svm_budget_sentence(budget)]
     return lines

@@ -32,9 +32,10 @@ from .errors import SceneError
 # submodule to the function, which is what users call; the module's other
 # names stay reachable with `from spatial.facts import ...`.
 from .facts import FactSet, FactStream, block_factbase, block_facts, facts, neighbours
-from .layout import POSE, Layout, ObjectSpec, Shape
+from .layout import POSE, Layout, ObjectSpec
 from .predicates import MARGIN, PREDICATES, Pairs, Predicate, describe
 from .scene import Scene, SceneObject
+from .shape import Shape
 
 __all__ = [
     "MARGIN",

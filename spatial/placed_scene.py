@@ -11,8 +11,9 @@ from typing import NamedTuple
 import numpy as np
 import shapely
 
-from .layout import Layout, Shape
+from .layout import Layout
 from .polygons import Placeable, ellipse_vertices, extremes, place, point_polygon
+from .shape import Shape
 
 
 class PlacedScene:

@@ -11,7 +11,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .layout import Shape
+from .shape import Shape
 
 ELLIPSE_VERTICES = 64
 """Vertices of the polygon that stands in for a circle scaled unequally (an ellipse)."""

@@ -20,8 +20,9 @@ import numpy as np
 import shapely
 
 from .errors import SceneError
-from .layout import POSE, Layout, ObjectSpec, Shape, check_contact_eps, check_name
+from .layout import POSE, Layout, ObjectSpec, check_contact_eps, check_name
 from .placed_scene import PlacedScene
+from .shape import Shape
 
 # Shared by every object without extra properties: it is read-only.
 _NO_PROPS: Mapping[str, float] = MappingProxyType({})

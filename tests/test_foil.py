@@ -11,6 +11,7 @@ import pytest
 from bench.foil import flip_labels
 from foilkit import FOIL, Task, TaskError, evaluate, parse_program
 from foilkit.commands.examples import find_example
+from foilkit.facts.bindings import extension_counts
 from foilkit.facts.factbase import FactBase
 from foilkit.facts.joins import Table
 from foilkit.language.terms import Atom, Const
@@ -92,6 +93,24 @@ def test_a_threshold_pays_for_its_cut_once_chosen():
     assert all(s.test_bits == bits for s in scored)
     # 7 distinct values of A (and of B) on the 8 bindings, so 6 possible cuts.
     assert all(s.cut_bits == pytest.approx(math.log2(6)) for s in thresholds)
+
+
+def test_order_literals_are_counted_as_one_literal_at_a_time():
+    # Thresholds and `X > Y` are scored together from one comparison matrix; each must
+    # count what extending the bindings by that literal alone gives.
+    (task,) = parse_foil6(GROWS)
+    problem = build_problem(task, recursion=False)
+    table = Table.start(problem.examples)
+    pos_rows = problem.is_pos[table.origin]
+    scored, _ = score_candidates(problem, [], list(problem.head_types), table, pos_rows,
+                                 max_vars=4)
+    compared = [s for s in scored if s.lit.pred in ("=<", ">")]
+    assert len(compared) == 6
+    for s in compared:
+        counts = extension_counts(problem.store, table, s.lit)
+        assert s.extensions == counts.sum()
+        assert (s.kept_pos, s.kept_neg) == (int((counts > 0)[pos_rows].sum()),
+                                            int((counts > 0)[~pos_rows].sum()))
 
 
 def test_clause_bits_discount_each_literal_by_its_place():

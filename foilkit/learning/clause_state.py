@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..facts.bindings import Lit
 from ..facts.joins import Table
 from . import mdl
@@ -98,3 +100,13 @@ class _Budget:
             if a < width:
                 extra |= self.masks[a]
         return self.count + lit.new_vars(width) + extra.bit_count()
+
+    def with_literals(self, bound: np.ndarray, new_vars: int) -> np.ndarray:
+        """`with_literal` of many literals at once: per row of `bound`, the existing
+        variables a literal takes, when it introduces `new_vars`."""
+        masks = np.array(self.masks, dtype=np.int64)
+        if bound.shape[1] and len(masks):
+            extra = np.bitwise_count(np.bitwise_or.reduce(masks[bound], axis=1))
+        else:
+            extra = np.zeros(len(bound), dtype=np.int64)
+        return self.count + new_vars + extra.astype(np.int64)

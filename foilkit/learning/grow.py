@@ -149,17 +149,13 @@ class Grower:
         head = len(problem.head_types)
         budget = clause.var_budget(head)
         slack = clause.table.width - budget.count
-        scored, cheapest = score_candidates(
+        return score_candidates(
             problem, clause.body, clause.var_types, clause.table, pos_rows,
             max_vars=min(learner.max_vars + slack, self._scratch_vars()),
             negation=learner.negation, equality=learner.equality,
             thresholds=learner.thresholds, depths=clause.depths, max_depth=learner.max_depth,
+            budget=(budget, learner.max_vars) if slack else None,
         )
-        if slack:
-            rows = len(clause.table.origin)
-            scored = [s for s in scored if (s.determinate and s.extensions == rows)
-                      or budget.with_literal(s.lit) <= learner.max_vars]
-        return scored, cheapest
 
     def _scratch_vars(self) -> int:
         """The table's width limit, free determinate variables included."""

@@ -153,10 +153,15 @@ def score_candidates(
     thresholds: bool = True,
     depths: Sequence[int] | None = None,
     max_depth: int | None = None,
+    budget: tuple | None = None,
 ) -> tuple[list[Scored], float]:
     """The candidate literals that gain or are determinate, scored by FOIL gain, each
     with its bits (`Scored.bits`), and the bits of a choice among the candidates, the
-    fewest any candidate's encoding test charges (`Scored.test_bits`)."""
+    fewest any candidate's encoding test charges (`Scored.test_bits`).
+
+    With `budget` = (a clause's `_Budget`, its `max_vars`), a candidate is kept only
+    when the variables that budget counts with it stay within `max_vars`, or when it
+    is determinate and keeps every binding (a free literal)."""
     width = table.width
     p0 = int(pos_rows.sum())
     n0 = len(pos_rows) - p0
@@ -170,6 +175,7 @@ def score_candidates(
     # FOIL 6 counts one argument list per variable; the cut is named apart (below).
     bits = math.log2(max(n + len(singles) + 2 * len(cut_vars), 1))
     # Positive bindings first, so that each literal's counts split into two views.
+    rows_before = len(table.origin)
     examples = _Examples(table.origin, pos_rows)
     order = examples.order
     cols = np.stack(table.cols)[:, order] if width else np.empty((0, len(order)), np.int64)
@@ -196,6 +202,15 @@ def score_candidates(
                     if not len(picked):
                         continue
                 negated = sign == 1
+                if budget is not None:
+                    within = budget[0].with_literals(feeds[rows][picked],
+                                                     0 if negated else new_vars) <= budget[1]
+                    within |= det & (p1 + n1 == rows_before)
+                    if not within.all():
+                        picked, p1, n1, t, det, gains = (
+                            a[within] for a in (picked, p1, n1, t, det, gains))
+                        if not len(picked):
+                            continue
                 rows_kept = counts[picked]
                 kept_pos, kept_neg = examples.kept(rows_kept == 0 if negated else rows_kept > 0)
                 lits = group.negations if negated else group.literals
@@ -229,7 +244,11 @@ def score_candidates(
                 singles.append(lit)
                 cut_bits[lit] = mdl.threshold_bits(len(lows))
     paired = _equality_stats(singles, cols, p0, n0, examples, problem.store.symbols)
+    paired.update(_order_stats(singles, cols, p0, n0, examples, problem.store))
     for lit in singles:
+        if budget is not None and budget[0].with_literal(lit) > budget[1]:
+            n += 1
+            continue
         stats = paired.get((lit.pred, lit.args, type(lit.const), lit.const))
         if stats is None:
             counts = extension_counts(problem.store, table, lit)[None, :]
@@ -279,6 +298,42 @@ def _equality_stats(singles: Sequence[Lit], cols: np.ndarray, p0: int, n0: int,
         # A constant never interned matches no value (ids are >= 0).
         ids = np.array([_ident(symbols, const) for _, _, const in chunk], dtype=np.int64)
         record(chunk, cols[xs] == ids[:, None])
+    return out
+
+
+def _order_stats(singles: Sequence[Lit], cols: np.ndarray, p0: int, n0: int,
+                 examples: _Examples, store) -> dict:
+    """`_equality_stats` of every threshold `X =< c`, `X > c` and every `X > Y`,
+    `X =< Y` among `singles`, from one comparison matrix over the numeric values of
+    `cols` (positive bindings first; a value that is not a number compares false)."""
+    lits = [lit for lit in singles if lit.pred in ("=<", ">")]
+    out: dict[tuple, tuple[float, int, int, int]] = {}
+    if not lits:
+        return out
+    numbers: dict[int, np.ndarray] = {}
+
+    def numeric(var: int) -> np.ndarray:
+        if var not in numbers:
+            numbers[var] = store.numeric(cols[var])
+        return numbers[var]
+
+    step = max(1, BATCH_CELLS // max(cols.shape[1], 1))
+    for lo in range(0, len(lits), step):
+        chunk = lits[lo : lo + step]
+        left = np.stack([numeric(lit.args[0]) for lit in chunk])
+        right = np.stack([np.full(cols.shape[1], float(lit.const)) if lit.const is not None
+                          else numeric(lit.args[1]) for lit in chunk])
+        with np.errstate(invalid="ignore"):
+            greater = np.array([lit.pred == ">" for lit in chunk])[:, None]
+            hits = np.where(greater, left > right, left <= right)
+        p1 = hits[:, :p0].sum(axis=1)
+        n1 = hits[:, p0:].sum(axis=1)
+        gains = _gains(p1, p1, n1, p0, n0).tolist()
+        extensions = (p1 + n1).tolist()
+        kept_pos, kept_neg = examples.kept(hits)
+        for j, lit in enumerate(chunk):
+            out[(lit.pred, lit.args, type(lit.const), lit.const)] = (
+                gains[j], extensions[j], int(kept_pos[j]), int(kept_neg[j]))
     return out
 
 

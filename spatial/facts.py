@@ -7,7 +7,9 @@ the focus and those neighbours, and the type predicate of each of them.
 `facts(scene)` does the same for all objects and every pair.
 `block_facts(states, layout, focus, k)` does it for a whole block of steps
 that share a layout, in one vectorised pass; `block_factbase` writes those
-facts straight into one interpretations `foilkit.FactBase`.
+facts straight into one interpretations `foilkit.FactBase`. Where the state
+gives objects velocities (`vx`, `vy`), a touching pair that moves apart is
+not in contact: `intersect` and `on_top` leave it (`spatial.motion`).
 
     >>> from spatial import Scene, SceneObject
     >>> scene = Scene([
@@ -38,6 +40,7 @@ from foilkit import Atom, Const, FactBase, SymbolTable
 
 from .errors import SceneError
 from .layout import Layout, check_contact_eps
+from .motion import drop_parting, parting, velocities
 from .placed_scene import PlacedScene
 from .placement import Placement
 from .predicates import PREDICATES, Pairs, Predicate
@@ -268,12 +271,14 @@ def _measure(placed: Placement, focus: int, near: np.ndarray, t: np.ndarray, j: 
 
 
 def _block_rows(
-    placed: Placement, focus: int | None, k: int, predicates: tuple[Predicate, ...]
+    placed: Placement, focus: int | None, k: int, predicates: tuple[Predicate, ...],
+    velocity: np.ndarray | None,
 ) -> tuple[Vocabulary, np.ndarray, np.ndarray, np.ndarray]:
     """(vocabulary, keep, step, rows): which objects each step keeps, and every
     fact of the block as its step and a (pred, A, B) row, B repeating A for a
     type fact. Type facts come first (step by step, in layout order), then the
-    relations in table order."""
+    relations in table order. `velocity` is the objects' (steps, objects, 2)
+    velocities (`spatial.motion`): pairs that part are not in contact."""
     n = len(placed.layout)
     vocabulary = _vocabulary(placed.layout.names, placed.layout.types, predicates)
     vocab, type_pid = vocabulary[0], vocabulary[1]
@@ -291,6 +296,9 @@ def _block_rows(
             dist[rest] = _pair_distances(placed, t[rest], a[rest], b[rest])
     pairs = Pairs([p[t, a] for p in placed.bounds], [p[t, b] for p in placed.bounds], dist,
                   placed.eps[t])
+    if velocity is not None:
+        dv = velocity[t, a] - velocity[t, b]
+        drop_parting(pairs, dv[:, 0], dv[:, 1])
     pid, row = np.nonzero(_table(pairs, predicates, len(t)))
 
     ts, objs = np.nonzero(keep)
@@ -306,9 +314,11 @@ def _block_rows(
 
 
 def _emit(
-    placed: Placement, focus: int | None, k: int, predicates: tuple[Predicate, ...]
+    placed: Placement, focus: int | None, k: int, predicates: tuple[Predicate, ...],
+    velocity: np.ndarray | None,
 ) -> list[FactSet]:
-    (vocab, _, _, consts), keep, step, rows = _block_rows(placed, focus, k, predicates)
+    (vocab, _, _, consts), keep, step, rows = _block_rows(placed, focus, k, predicates,
+                                                          velocity)
     names = placed.layout.names
     focus_name = None if focus is None else names[focus]
     # Steps mostly repeat a few neighbourhoods: name each distinct one once.
@@ -369,7 +379,10 @@ def _scene_facts(
     focus: int | None,
     k: int,
     predicates: tuple[Predicate, ...],
+    velocity: list | None,
 ) -> FactSet:
+    """The facts of one placed scene; `velocity` is each object's [vx, vy] (or None):
+    pairs that part are not in contact (`spatial.motion`)."""
     n = len(names)
     vocab, _, type_of, consts = _vocabulary(names, types, predicates)
     if focus is None:
@@ -401,6 +414,11 @@ def _scene_facts(
         eps = placed.eps
         pairs = [(i, j, Pairs(bounds[i], bounds[j], d, eps))
                  for i, j, d in zip(a, b, dist, strict=True)]
+        if velocity is not None:
+            for i, j, p in pairs:
+                if p.contact and parting(p, velocity[i][0] - velocity[j][0],
+                                         velocity[i][1] - velocity[j][1]):
+                    p.contact = False
         append = rows.append
         # Plain loops: cheaper than a comprehension per predicate over a few pairs.
         for offset, pred in enumerate(predicates, n_types):
@@ -412,6 +430,9 @@ def _scene_facts(
         box = np.array(bounds)
         ia, ib = np.array(a), np.array(b)
         grid = Pairs(box[ia].T, box[ib].T, np.array(dist), placed.eps)
+        if velocity is not None:
+            v = np.asarray(velocity)
+            drop_parting(grid, v[ia, 0] - v[ib, 0], v[ia, 1] - v[ib, 1])
         pid, row = np.nonzero(_table(grid, predicates, len(a)))
         rows.extend(zip((pid + n_types).tolist(), ia[row].tolist(), ib[row].tolist(),
                         strict=True))
@@ -436,8 +457,10 @@ def facts(
     if not isinstance(scene, Scene):
         raise SceneError(f"facts() takes a spatial.Scene, not {type(scene).__name__}")
     index = None if focus is None else _focus_index(scene, focus)
+    velocity = velocities(scene.to_state()[None], scene.layout)
     return _scene_facts(scene.placed, scene.names, scene.types, index, _check_k(k),
-                        _check_predicates(predicates))
+                        _check_predicates(predicates), None if velocity is None else
+                        velocity[0].tolist())
 
 
 def block_facts(
@@ -469,8 +492,15 @@ def block_facts(
         arr = layout.check_states(arr)
         names, types = layout.names, layout.types
         return [_scene_facts(PlacedScene.from_state(row, layout, contact_eps), names, types,
-                             index, k, preds) for row in arr]
-    return _emit(Placement(arr, layout, contact_eps), index, k, preds)
+                             index, k, preds, v)
+                for row, v in zip(arr, _rows(arr, layout), strict=True)]
+    return _emit(Placement(arr, layout, contact_eps), index, k, preds, velocities(arr, layout))
+
+
+def _rows(states: np.ndarray, layout: Layout) -> list:
+    """Each state's velocities as `_scene_facts` takes them: [vx, vy] per object, or None."""
+    velocity = velocities(states, layout)
+    return [None] * len(states) if velocity is None else velocity.tolist()
 
 
 _FEW_STEPS = 2
@@ -539,7 +569,8 @@ class FactStream:
             # As in block_facts: a scene or two cost less one by one than as a block.
             return [_scene_facts(PlacedScene.from_state(row, self.layout, self.contact_eps),
                                  self.layout.names, self.layout.types, self._index, self.k,
-                                 self.predicates) for row in arr]
+                                 self.predicates, v)
+                    for row, v in zip(arr, _rows(arr, self.layout), strict=True)]
         fixed = arr[:, self._fixed]
         if self._base is None or len(arr) != self._base.steps or not np.array_equal(
                 fixed, self._values):
@@ -547,7 +578,7 @@ class FactStream:
             self._values = fixed.copy()
         else:
             placed = self._base.moved(arr, self._mask)
-        return _emit(placed, self._index, self.k, self.predicates)
+        return _emit(placed, self._index, self.k, self.predicates, velocities(arr, self.layout))
 
 
 def block_factbase(
@@ -598,7 +629,7 @@ def block_factbase(
         vocab, type_of, keep, step, rows = _few_rows(arr, layout, index, k, preds, contact_eps)
     else:
         vocabulary, keep, step, rows = _block_rows(
-            Placement(arr, layout, contact_eps), index, k, preds)
+            Placement(arr, layout, contact_eps), index, k, preds, velocities(arr, layout))
         vocab, type_of = vocabulary[0], vocabulary[2]
     base = FactBase(symbols=symbols)
     eids, name_ids = _intern_examples(base.symbols, keep, layout.names, type_of, int(first_id))
@@ -628,9 +659,9 @@ def _few_rows(
     vocab, _, type_of, _ = _vocabulary(layout.names, layout.types, predicates)
     keep = np.zeros((len(arr), len(layout)), dtype=bool)
     steps, rows = [], []
-    for s, state in enumerate(arr):
+    for s, (state, velocity) in enumerate(zip(arr, _rows(arr, layout), strict=True)):
         placed = PlacedScene.from_state(state, layout, contact_eps)
-        fs = _scene_facts(placed, layout.names, layout.types, focus, k, predicates)
+        fs = _scene_facts(placed, layout.names, layout.types, focus, k, predicates, velocity)
         keep[s, [layout.position(o) for o in fs.objects]] = True
         steps.append(np.full(len(fs), s))
         rows.append(np.asarray(fs._rows, dtype=np.int64).reshape(-1, 3))

@@ -367,7 +367,7 @@ def test_engine_contacts_are_the_scene_contacts(train):
         assert scene_contacts == train.contacts[i, 1:].tolist(), (i, train.config_name(int(i)))
 
 
-FROZEN = "d1d99efead400aad9cc10e6091f8d4c0de00df1259997d05b2b6c84b0ce79873"
+FROZEN = "cb865a4ec3636ea05620e530bb4c40667e3ab5710db33cda887921c50065c8fe"
 
 
 def test_the_protocol_is_frozen():

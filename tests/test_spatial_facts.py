@@ -26,10 +26,10 @@ from spatial import (
 BOX = [(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)]
 
 
-def room(ball_x=5.0, ball_y=0.5, far=True):
+def room(ball_x=5.0, ball_y=0.5, far=True, vx=1.0):
     """A ball above a long floor, a wall on the left, a box on the right."""
     objs = [
-        SceneObject("b", "ball", 0.5, ball_x, ball_y, props={"vx": 1.0, "vy": 0.0}),
+        SceneObject("b", "ball", 0.5, ball_x, ball_y, props={"vx": vx, "vy": 0.0}),
         SceneObject("f", "floor", BOX, 5, -0.5, sx=10),
         SceneObject("w", "wall", BOX, -0.5, 5, sy=10),
         SceneObject("k", "box", BOX, 8, 0.5),
@@ -83,8 +83,9 @@ def test_without_contact_the_nearest_object_is_kept():
 
 
 def test_every_contact_counts_and_neighbours_relate_to_each_other():
-    # In the corner the ball touches floor and wall; floor and wall touch too.
-    fs = facts(room(ball_x=0.5), "b", k=1)
+    # In the corner the ball touches floor and wall (rolling into it: a ball rolling
+    # away parts from the wall, spatial.motion); floor and wall touch too.
+    fs = facts(room(ball_x=0.5, vx=-1.0), "b", k=1)
     assert fs.objects == ("b", "f", "w")
     assert {"intersect(b,f)", "intersect(b,w)", "intersect(w,f)", "on_top(w,f)",
             "wall(w)", "floor(f)"} <= strs(fs)

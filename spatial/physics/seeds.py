@@ -50,6 +50,8 @@ DEVELOPMENT_SEEDS: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] = {
     "quick": ((0,), (100,)),
     "issue 16 review": ((101, 102, 103), (201,)),
     "issue 16 development": ((3, 4, 5), (103, 104, 105)),
+    **{f"parting contacts {t}": ((t, t + 1, t + 2), (t + 100, t + 101, t + 102))
+       for t in range(300, 360, 10)},
 }
 """(train, test) seeds the learners and the room were developed and tuned with.
 

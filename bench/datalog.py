@@ -10,12 +10,15 @@ Every measurement is one fresh process per engine and workload, one run
 the process's CPU seconds (user + system) and peak resident memory from
 `wait4`. Engines and what each process does:
 
-- foilkit API: numpy reads the CSV, `SymbolTable.intern_array` interns it (the
-  load1m workload instead reads the Prolog text with `read_facts`), the rules
-  are parsed from text, `evaluate`, `FactBase.count`. It also reports the CPU
-  seconds of `evaluate` alone (in-process), so imports do not hide the engine.
-- foilkit CLI: `python -m foilkit.cli datalog PROGRAM.pl --query 'out(...)'`
-  on one Prolog file of facts and rules, its answers written to a file.
+- foilkit API: `read_facts_files` reads the tab-separated facts Soufflé reads
+  (the load1m workload instead reads the Prolog text with `read_facts`), the
+  rules are parsed from text, `evaluate`, `FactBase.count`. It also reports the
+  CPU seconds of `evaluate` alone (in-process), so imports do not hide the engine.
+  (Until 2026-12-25 14:30 UTC numpy read the CSV files here, in bench code.)
+- foilkit CLI: `python -m foilkit.cli datalog RULES.pl --facts REL.facts ...
+  --query 'out(...)'`, the facts from the same files as the API, its answers
+  written to a file; "CLI, text" is the same on one Prolog file of facts and
+  rules (PROGRAM.pl). The target compares the first with the API.
 - DuckDB (`SET threads=1`): `read_csv` into tables, then a recursive CTE, or
   for the non-linear closure and points-to (which one CTE cannot say) a
   semi-naive loop of SQL statements; in-process seconds of the query part.
@@ -50,12 +53,18 @@ def _workloads():
     return WORKLOADS
 
 
+#: Workloads whose facts every foilkit engine reads from Prolog text.
+TEXT_FACTS = frozenset({"load1m"})
+
+
 def data_dir(name: str) -> Path:
     """The workload's files, generated once: REL.csv, REL.facts (tab-separated)
-    and REL.pl per input relation, program.pl (facts and rules, for the CLI) and
-    program.dl (Soufflé)."""
+    and REL.pl per input relation, program.pl (facts and rules, for the CLI),
+    rules.pl (the rules alone) and program.dl (Soufflé)."""
     folder = DATA / name
     if (folder / "program.pl").exists():
+        if not (folder / "rules.pl").exists():
+            (folder / "rules.pl").write_text(_workloads()[name].rules)
         return folder
     import numpy as np
 
@@ -70,6 +79,7 @@ def data_dir(name: str) -> Path:
         np.savetxt(folder / f"{rel}.facts", rows, fmt="%d", delimiter="\t")
         np.savetxt(folder / f"{rel}.pl", rows, fmt=f"{rel}({','.join(['%d'] * rows.shape[1])}).")
     (folder / "program.dl").write_text(w.souffle())
+    (folder / "rules.pl").write_text(w.rules)
 
     def program(out) -> None:
         for rel, rows in facts.items():
@@ -84,32 +94,17 @@ def data_dir(name: str) -> Path:
 # -- children: one engine, one workload, a fresh process ---------------------------------
 
 
-def _csv_facts(name: str):
-    """The workload's CSV files as a FactBase: numpy parses, foilkit interns."""
-    import numpy as np
-
-    from foilkit import FactBase
-
-    folder = data_dir(name)
-    facts = FactBase()
-    for rel, arity in _workloads()[name].inputs.items():
-        text = (folder / f"{rel}.csv").read_text()
-        body = text[text.index("\n") + 1 :].replace(",", " ")
-        numbers = np.fromstring(body, dtype=np.int64, sep=" ").reshape(-1, arity)
-        facts.add_rows((rel, arity), facts.symbols.intern_array(numbers))
-    return facts
-
-
 def child_foilkit(name: str) -> dict:
     import foilkit
 
     w = _workloads()[name]
     clock = time.process_time
     t0 = clock()
-    if name == "load1m":
-        facts = foilkit.read_facts(data_dir(name) / "edge.pl")
+    folder = data_dir(name)
+    if name in TEXT_FACTS:
+        facts = foilkit.read_facts(folder / "edge.pl")
     else:
-        facts = _csv_facts(name)
+        facts = foilkit.read_facts_files([folder / f"{rel}.facts" for rel in w.inputs])
     t1 = clock()
     program = foilkit.parse_program(w.rules)
     result = foilkit.evaluate(program, facts)
@@ -292,23 +287,23 @@ def run_child(args: list[str], timeout: float = TIMEOUT) -> dict:
     return run
 
 
-def run_cli(name: str) -> dict:
-    """The CLI on program.pl, answers of the output predicate written to a file."""
+def run_cli(name: str, text: bool = False) -> dict:
+    """The CLI, answers of the output predicate written to a file: on rules.pl with
+    the facts from the files the API reads, or (`text`) on program.pl alone."""
     w = _workloads()[name]
     folder = data_dir(name)
     variables = ",".join(f"V{i}" for i in range(w.arity))
+    if text or name in TEXT_FACTS:
+        inputs = [str(folder / "program.pl")]
+    else:
+        inputs = [str(folder / "rules.pl")]
+        for rel in w.inputs:
+            inputs += ["--facts", str(folder / f"{rel}.facts")]
     out = DATA / "cli-answers.txt"
     with open(out, "w") as f:
         run = run_process(
-            [
-                sys.executable,
-                "-m",
-                "foilkit.cli",
-                "datalog",
-                str(folder / "program.pl"),
-                "--query",
-                f"{w.output}({variables})",
-            ],
+            [sys.executable, "-m", "foilkit.cli", "datalog", *inputs,
+             "--query", f"{w.output}({variables})"],
             stdout=f,
             capped=True,
         )
@@ -377,10 +372,11 @@ def _machine(souffle: str | None) -> str:
     )
 
 
-ENGINES = ("foilkit", "cli", "duckdb", "souffle", "souffle-compiled")
+ENGINES = ("foilkit", "cli", "cli-text", "duckdb", "souffle", "souffle-compiled")
 TITLES = {
     "foilkit": "foilkit API",
     "cli": "foilkit CLI",
+    "cli-text": "foilkit CLI, text",
     "duckdb": "DuckDB",
     "souffle": "Soufflé interp.",
     "souffle-compiled": "Soufflé compiled",
@@ -407,8 +403,8 @@ def measure(name: str, souffle: str | None, engines: tuple[str, ...]) -> dict[st
             runs[engine] = {"skipped": True}
         elif engine.startswith("souffle"):
             runs[engine] = run_souffle(name, souffle, engine == "souffle-compiled")
-        elif engine == "cli":
-            runs[engine] = run_cli(name)
+        elif engine in ("cli", "cli-text"):
+            runs[engine] = run_cli(name, text=engine == "cli-text")
         else:
             runs[engine] = run_child([engine, name])
         print(name, engine, runs[engine], flush=True)

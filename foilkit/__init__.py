@@ -41,6 +41,8 @@ _LAZY = {
     "parse_atom": "language.parser",
     "parse_term": "language.parser",
     "read_facts": "facts.factfiles",
+    "read_delimited": "facts.delimited",
+    "read_facts_files": "facts.delimited",
     "evaluate": "datalog.engine",
     "FOIL": "learning.foil",
     "Task": "learning.task",

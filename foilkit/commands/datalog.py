@@ -5,13 +5,16 @@
     ...
     $ foilkit datalog family.pl --query 'ancestor(ann,X)'
     $ foilkit datalog family.pl --json
+    $ foilkit datalog rules.pl --facts data/        # data/edge.facts, data/node.csv, ...
 
 Facts print one per line as Prolog clauses, sorted by predicate and then by
 the standard order of terms, so the output is deterministic and reads back as
 a program. By default only the predicates that rules define are printed;
 `--all` adds the stored facts, `--query` prints the facts of one predicate
 that match an atom (constants must match, a repeated variable must take one
-value). `--json` prints `{"name/arity": [[arg, ...], ...]}` instead.
+value). `--json` prints `{"name/arity": [[arg, ...], ...]}` instead. Stored
+facts may also come from a database (`--db`) and from delimited files
+(`--facts`, `foilkit.facts.delimited`).
 """
 
 from __future__ import annotations
@@ -41,6 +44,16 @@ def register(subparsers) -> None:
     parser.add_argument("file", help="a Prolog-syntax file of facts and rules")
     parser.add_argument(
         "--db", metavar="FILE", help="a DuckDB or SQLite file whose tables are stored facts"
+    )
+    parser.add_argument(
+        "--facts",
+        "-F",
+        metavar="PATH",
+        action="append",
+        default=[],
+        help="stored facts from a delimited file (.facts and .tsv tab-separated, .csv with a "
+        "header row), named after the file, or from every such file of a folder (as "
+        "Soufflé's -F); repeatable",
     )
     parser.add_argument("--query", "-q", metavar="ATOM", help="print only facts matching ATOM")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -172,6 +185,10 @@ def run(args: argparse.Namespace) -> int:
             from ..formats.tables import open_database, read_database
 
             facts = read_database(open_database(args.db))
+        if args.facts:
+            from ..facts.delimited import read_facts_files
+
+            read_facts_files(args.facts, facts)
         program = parse_program(text, filename=args.file, dialect=args.dialect, facts=facts)
         _warn_undefined(program, facts, text, args)
         try:

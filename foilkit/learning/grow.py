@@ -16,6 +16,8 @@ gains enough. Two FOIL 6 mechanisms keep one bad choice from losing a clause:
 
 from __future__ import annotations
 
+import functools
+import gc
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,6 +57,29 @@ class _Branch:
     cost: float
 
 
+def without_cyclic_gc(function):
+    """`function`, run with Python's cyclic garbage collector paused.
+
+    Each step of growing a clause makes a record for every candidate literal (on ncm
+    tens of thousands: `Scored`, `Lit`, their tuples) and drops them at the next step.
+    None is in a reference cycle, so reference counting frees them all; but every
+    collection of the cyclic collector walks all that are alive, which took a tenth of
+    the instructions of a fit on ncm.
+    """
+
+    @functools.wraps(function)
+    def paused(*args, **kwargs):
+        if not gc.isenabled():
+            return function(*args, **kwargs)
+        gc.disable()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            gc.enable()
+
+    return paused
+
+
 class Grower:
     """Grows clauses for one covering pass of `learner` (a `FOIL`) on `problem`."""
 
@@ -68,6 +93,7 @@ class Grower:
 
     # -- one clause, with backups -------------------------------------------------
 
+    @without_cyclic_gc
     def grow(self, active: np.ndarray) -> Clause | None:
         """Specialise the most general clause on the `active` examples until it covers
         no negative; None when no literal could be added."""

@@ -30,7 +30,7 @@ from ..facts.bindings import covered_examples
 from . import mdl
 from .clause_state import Clause
 from .gain import info
-from .grow import Grower
+from .grow import Grower, without_cyclic_gc
 from .scoring import score_candidates
 
 #: Clauses the beam keeps per set of kept examples. One lost zendo2's rule (its
@@ -48,6 +48,7 @@ class _Child(NamedTuple):
     examples: bytes  # the kept examples, packed
 
 
+@without_cyclic_gc
 def beam_clause(grower: Grower, active: np.ndarray, width: int, depth: int) -> Clause | None:
     """The best clause within `depth` literals that covers no negative of `active`."""
     learner, problem = grower.learner, grower.problem

@@ -42,10 +42,10 @@ class LiteralGroup:
     argument positions (`bound`), so one probe of the relation scores them all.
 
     Row i of `args` gives the variables of one argument tuple (new ones numbered
-    from the clause width up), `literals[i]` and `negations[i]` the literal and
-    its negation (None if not a candidate), `newest[i]` the highest existing
-    variable it takes; `offset + positive[i]` and `offset + negated[i]` are
-    their places in the enumeration, -1 for a literal that is not a candidate.
+    from the clause width up), `newest[i]` the highest existing variable it takes;
+    `offset + positive[i]` and `offset + negated[i]` are the places of the literal
+    and of its negation in the enumeration, -1 for one that is not a candidate.
+    Literal objects are made only for the candidates that score (`scoring`).
     """
 
     sig: Signature
@@ -53,9 +53,7 @@ class LiteralGroup:
     args: np.ndarray
     positive: np.ndarray
     negated: np.ndarray
-    literals: tuple[Lit, ...]
-    negations: tuple[Lit | None, ...]
-    newest: tuple[int, ...]
+    newest: np.ndarray
     offset: int = 0
 
 
@@ -110,7 +108,7 @@ def relation_candidates(
     return groups, count
 
 
-# ncm's 3-ary predicates over 13 variables keep about 250 KB an entry; a task uses ~20.
+# An entry holds arrays only (ncm's 3-ary predicates over 13 variables: about 110 KB).
 @functools.lru_cache(maxsize=128)
 def _signature_candidates(
     sig: Signature,
@@ -159,17 +157,11 @@ def _signature_candidates(
             args[rows],
             np.where(positive[rows], places[rows, 0], -1),
             np.where(negated[rows], places[rows, 1], -1),
+            args[rows][:, list(bound)].max(axis=1, initial=0),
         )
         for a in arrays:
             a.flags.writeable = False
-        tuples = list(map(tuple, arrays[0].tolist()))
-        literals = tuple(Lit(sig.name, a) for a in tuples)
-        negations = tuple(
-            Lit(sig.name, a, negated=True) if ok else None
-            for a, ok in zip(tuples, negated[rows].tolist(), strict=True)
-        )
-        newest = tuple(arrays[0][:, list(bound)].max(axis=1, initial=0).tolist())
-        parts.append((bound, *arrays, literals, negations, newest))
+        parts.append((bound, *arrays))
     return tuple(parts), int(flags.sum())
 
 

@@ -182,7 +182,6 @@ def score_candidates(
     for group in groups:
         feeds = group.args[:, list(group.bound)]
         new_vars = group.sig.arity - len(group.bound)
-        newest = group.newest
         for rows, counts in iter_batch_counts(problem.store, cols, group.sig.key, group.bound,
                                               feeds):
             for sign, stats in enumerate(_split_stats(counts, p0)):
@@ -213,19 +212,21 @@ def score_candidates(
                             continue
                 rows_kept = counts[picked]
                 kept_pos, kept_neg = examples.kept(rows_kept == 0 if negated else rows_kept > 0)
-                lits = group.negations if negated else group.literals
                 added = 0 if negated else new_vars
                 gains = gains.tolist()
                 # Many candidates share a gain (often 0): round each value once.
                 rounded = {g: round(g, 9) for g in set(gains)}
+                index = picked + rows.start
+                name = group.sig.name
                 scored += [
-                    Scored(lits[i], gain, added, ext, d, newest[i], place, kp, kn, bits, 0.0,
-                           (rounded[gain], added, not negated, -newest[i], -place))
-                    for i, gain, ext, d, place, kp, kn in zip(
-                        (picked + rows.start).tolist(),
+                    Scored(Lit(name, tuple(args), negated), gain, added, ext, d, nw, place,
+                           kp, kn, bits, 0.0, (rounded[gain], added, not negated, -nw, -place))
+                    for args, gain, ext, d, nw, place, kp, kn in zip(
+                        group.args[index].tolist(),
                         gains,
                         (p1 + n1).tolist(),
                         det.tolist(),
+                        group.newest[index].tolist(),
                         (places[picked] + group.offset).tolist(),
                         kept_pos.tolist(),
                         kept_neg.tolist(),

@@ -2,6 +2,7 @@
 
     python -m bench.kernel --before ../s7-kernel-base [--after .] [--rounds 3]
                            [--only qs44 andersen] [--out bench/results/kernel.md]
+    python -m bench.kernel --before ../s7-kernel-base --instructions --only hinton
 
 Issue 17's guard rail is "no FOIL or Datalog workload slower by more than 10%,
 CPU medians measured in one run". Changes to the kernel (binding tables,
@@ -18,6 +19,15 @@ FOIL workloads: the shared path and ancestor tasks, the generated 10x and
 100x path tasks, FOIL 6's ncm, hinton and qs44 files (qs44 is a development
 task: timed only, no accuracy is reported). Datalog workloads: some of
 `bench.datalog_workloads`.
+
+On a loaded machine CPU seconds swing by a third from round to round.
+`--instructions` counts instead the instructions the work executes, under
+valgrind's callgrind (about 50 times slower, so one round, and `--only` the
+workloads in doubt): a child is run twice per tree, once doing the work and
+once stopping just before it, and the difference is the work's count, the same
+from run to run within a fraction of a percent whatever the load. It reports in
+bench/results/kernel_instructions.md. Counts do not see memory stalls: they
+show a change in the work done, not every change in its time.
 """
 
 from __future__ import annotations
@@ -36,6 +46,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATA = ROOT.parent / "shared" / "data"
 RESULTS = ROOT / "bench" / "results" / "kernel.md"
+INSTRUCTIONS = ROOT / "bench" / "results" / "kernel_instructions.md"
+VALGRIND = ("valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null")
 
 FOIL_WORKLOADS = ("ilp-path", "ilp-ancestor", "path10x", "path100x", "ncm", "hinton", "qs44")
 DATALOG_WORKLOADS = ("chain5k", "rand10k", "sg2k", "andersen", "join3", "triangles",
@@ -55,10 +67,12 @@ def _foil_tasks(name: str, data: Path) -> list:
     return list(Task.from_foil6(data / "foil6" / f"{name}.d"))
 
 
-def child_foil(name: str, data: Path) -> dict:
+def child_foil(name: str, data: Path, setup_only: bool = False) -> dict:
     from foilkit import FOIL
 
     tasks = _foil_tasks(name, data)
+    if setup_only:
+        return {"cpu": 0.0, "check": "setup"}
     cpus, theories = [], []
     for _ in range(INNER.get(name, 1)):
         total = 0.0
@@ -73,7 +87,7 @@ def child_foil(name: str, data: Path) -> dict:
     return {"cpu": statistics.median(cpus), "check": digest}
 
 
-def child_datalog(name: str) -> dict:
+def child_datalog(name: str, setup_only: bool = False) -> dict:
     import foilkit
     from bench.datalog_workloads import WORKLOADS
 
@@ -82,21 +96,80 @@ def child_datalog(name: str) -> dict:
     for rel, rows in w.facts().items():
         facts.add_rows((rel, rows.shape[1]), facts.symbols.intern_array(rows))
     program = foilkit.parse_program(w.rules)
+    if setup_only:
+        return {"cpu": 0.0, "check": "setup"}
     start = time.process_time()
     result = foilkit.evaluate(program, facts)
     cpu = time.process_time() - start
     return {"cpu": cpu, "check": str(result.count(w.output, w.arity))}
 
 
-def run_child(tree: Path, name: str, data: Path) -> dict:
-    """One workload on one tree, in a fresh process that imports foilkit from `tree`."""
+def run_child(tree: Path, name: str, data: Path, setup_only: bool = False,
+              count: bool = False) -> dict:
+    """One workload on one tree, in a fresh process that imports foilkit from `tree`;
+    with `count`, under callgrind, its instructions under "instructions"."""
     env = dict(os.environ, PYTHONPATH=str(tree), OPENBLAS_NUM_THREADS="1")
-    command = [sys.executable, str(Path(__file__).resolve()), "--child", name,
-               "--data", str(data)]
+    # The interpreter itself, not a launcher script: valgrind follows no exec.
+    command = [os.path.realpath(sys.executable), str(Path(__file__).resolve()), "--child",
+               name, "--data", str(data)] + (["--setup-only"] if setup_only else [])
+    if count:
+        command = [*VALGRIND, *command]
+        # Set and dict orders then repeat from run to run, and so do the counts.
+        env["PYTHONHASHSEED"] = "0"
     done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
     if done.returncode:
         return {"cpu": float("nan"), "check": f"failed: {done.stderr.strip()[-200:]}"}
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    got = json.loads(done.stdout.strip().splitlines()[-1])
+    if count:
+        got["instructions"] = _collected(done.stderr)
+    return got
+
+
+def _collected(stderr: str) -> int:
+    """The instruction count callgrind prints at exit ("Collected : N")."""
+    for line in stderr.splitlines():
+        if "Collected :" in line:
+            return int(line.split(":")[-1])
+    raise RuntimeError(f"no callgrind count in: {stderr.strip()[-300:]}")
+
+
+def count_instructions(trees: dict[str, Path], names: list[str], data: Path) -> dict:
+    """{workload: {side: instructions of the work alone, side + " check": result}}."""
+    out: dict = {}
+    for name in names:
+        out[name] = {}
+        for side, tree in trees.items():
+            full = run_child(tree, name, data, count=True)
+            setup = run_child(tree, name, data, setup_only=True, count=True)
+            out[name][side] = full["instructions"] - setup["instructions"]
+            out[name][side + " check"] = full["check"]
+            print(f"{name} {side}: {out[name][side]:,} instructions", file=sys.stderr)
+    return out
+
+
+def instructions_report(results: dict, command: str, started: str,
+                        commits: dict[str, str]) -> str:
+    lines = [
+        "# bench.kernel --instructions — the work's instruction counts, before and after",
+        "",
+        f"Run: `{command}`, {started}. Machine: {os.cpu_count()} cores (`nproc`), 24 GiB, "
+        f"Python {sys.version.split()[0]}, valgrind's callgrind. Each count is the "
+        "instructions of a child that does the work less those of one that stops just "
+        "before it (imports, reading and generating the input): the work alone. Counts do "
+        "not depend on the machine's load; they do not see memory stalls either.",
+        "",
+        f"Before: {commits['before']}. After: {commits['after']}.",
+        "",
+        "| workload | before (instructions) | after (instructions) | after / before | "
+        "same result |",
+        "|---|---|---|---|---|",
+    ]
+    for name, got in results.items():
+        same = got["before check"] == got["after check"]
+        shown = name + (" (dev.)" if name == "qs44" else "")
+        lines.append(f"| {shown} | {got['before']:,} | {got['after']:,} | "
+                     f"{got['after'] / got['before']:.3f} | {'yes' if same else '**no**'} |")
+    return "\n".join(lines) + "\n"
 
 
 def measure(trees: dict[str, Path], names: list[str], rounds: int, data: Path) -> dict:
@@ -158,15 +231,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="+", choices=FOIL_WORKLOADS + DATALOG_WORKLOADS)
     parser.add_argument("--data", type=Path, default=SHARED_DATA)
     parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--instructions", action="store_true",
+                        help="count the work's instructions under callgrind, one round")
     parser.add_argument("--child", help=argparse.SUPPRESS)
+    parser.add_argument("--setup-only", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child:
         # Run as a script, this file's folder leads sys.path: drop it, so that foilkit and
         # the bench helpers come from the tree under test (PYTHONPATH), then this checkout.
         sys.path.pop(0)
         sys.path.append(str(ROOT))
-        got = (child_foil(args.child, args.data) if args.child in FOIL_WORKLOADS
-               else child_datalog(args.child))
+        got = (child_foil(args.child, args.data, args.setup_only)
+               if args.child in FOIL_WORKLOADS else child_datalog(args.child, args.setup_only))
         print(json.dumps(got))
         return 0
     if args.before is None:
@@ -174,18 +250,24 @@ def main(argv: list[str] | None = None) -> int:
     started = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     names = args.only or list(FOIL_WORKLOADS + DATALOG_WORKLOADS)
     trees = {"before": args.before.resolve(), "after": args.after.resolve()}
-    results = measure(trees, names, args.rounds, args.data)
-    shown = ["python -m bench.kernel", "--before", os.path.relpath(trees["before"], ROOT),
-             "--rounds", str(args.rounds)]
+    shown = ["python -m bench.kernel", "--before", os.path.relpath(trees["before"], ROOT)]
+    shown += ["--instructions"] if args.instructions else ["--rounds", str(args.rounds)]
     if trees["after"] != ROOT:
         shown += ["--after", os.path.relpath(trees["after"], ROOT)]
     shown += ["--only", *args.only] if args.only else []
-    text = report(results, " ".join(shown), started,
-                  {side: _commit(tree) for side, tree in trees.items()})
+    commits = {side: _commit(tree) for side, tree in trees.items()}
+    from foilkit.fileio import atomic_write
+
+    if args.instructions:
+        counts = count_instructions(trees, names, args.data)
+        text = instructions_report(counts, " ".join(shown), started, commits)
+        print(text)
+        atomic_write(INSTRUCTIONS if args.out == RESULTS else args.out, text)
+        return 0
+    results = measure(trees, names, args.rounds, args.data)
+    text = report(results, " ".join(shown), started, commits)
     print(text)
     if args.only is None:
-        from foilkit.fileio import atomic_write
-
         atomic_write(args.out, text)
     return 0
 

@@ -154,7 +154,8 @@ def run_rollout(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from modal.dynamics import Dynamics, save_trajectory
+    from modal.dynamics import Dynamics
+    from modal.trajectory_file import save_trajectory
 
     dynamics = Dynamics.load(args.model)
     config, seed, constants = _block_of(args.start, args.data)

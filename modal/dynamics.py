@@ -30,7 +30,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from foilkit.estimator import Estimator
+from modal.dynamics_inputs import check_targets, layout_permutation, transitions
 from modal.errors import ModalError, NotFittedError
+from modal.stepper import Stepper
 
 FORMAT = "modal.Dynamics/1"
 DEFAULT_TARGETS = ("ball.vx", "ball.vy", "ball.x", "ball.y")
@@ -117,7 +119,7 @@ class Dynamics(Estimator):
     def partial_fit(self, data: object, next_states: object = None, *, layout: object = None,
                     facts: Mapping[str, Sequence[object]] | None = None) -> Dynamics:
         """Add transitions online: every target's model learns them (`ModalModel.partial_fit`)."""
-        states, nxt, lay = _transitions(data, next_states, layout)
+        states, nxt, lay = transitions(data, next_states, layout)
         first = not hasattr(self, "models_")
         if first:
             self._start(lay)
@@ -138,7 +140,7 @@ class Dynamics(Estimator):
     def _start(self, layout) -> None:
         from modal.model import ModalModel
 
-        targets = _check_targets(self.targets, layout)
+        targets = check_targets(self.targets, layout)
         common = {**MODEL_DEFAULTS, **(self.model_params or {})}
         per = dict(self.target_params or {})
         unknown = sorted(set(per) - set(targets))
@@ -253,7 +255,7 @@ class Dynamics(Estimator):
             raise ModalError(f"state must be one vector or a (m, d) stack, not shape {S.shape}")
         perm = None
         if layout is not None and layout != lay:
-            perm = _permutation(layout, lay)
+            perm = layout_permutation(layout, lay)
         size = lay.size if layout is None else layout.size
         if S.shape[1] != size:
             raise ModalError(f"state has {S.shape[1]} values but the layout has {size} columns")
@@ -268,7 +270,7 @@ class Dynamics(Estimator):
     def _compiled(self) -> list:
         steppers = getattr(self, "_steppers", None)
         if steppers is None:
-            steppers = self._steppers = [_Stepper(m) for m in self.models_.values()]
+            steppers = self._steppers = [Stepper(m) for m in self.models_.values()]
         return steppers
 
     def _streams(self, steppers: list) -> dict:
@@ -373,139 +375,3 @@ class Dynamics(Estimator):
             raise ModalError(f"{source}: not a complete dynamics file (JSON error at line "
                              f"{err.lineno}, column {err.colno}: {err.msg})") from None
         return cls.from_dict(doc, source)
-
-
-
-
-class _Stepper:
-    """One fitted `ModalModel` as a rollout applies it: the mode functions as one
-    coefficient matrix, and the clauses' coverage cached by fact set.
-
-    The facts of a rolled-out scene repeat a few neighbourhoods, so the FOIL
-    side of the classifier runs once per distinct fact set; the LDAs and the
-    vote run on every step.
-    """
-
-    def __init__(self, model) -> None:
-        self.focus = model.focus
-        self.k = model.k
-        self.target_column = model.target_column_
-        self.columns = np.asarray(model.feature_columns_, dtype=np.int64)
-        self.lda_columns = np.asarray(model.lda_columns_, dtype=np.int64)
-        self.n_modes = len(model.modes_)
-        if self.n_modes:
-            self.coef = np.stack([m.coef_ for m in model.modes_], axis=1)
-            self.intercept = np.array([m.intercept_ for m in model.modes_])
-        self.classifier = model.classifier_
-        self.clauses = [] if self.classifier is None else self.classifier.clauses()
-        # Fact set (its rows' bytes) -> row of `table`, the clauses' coverage.
-        self.index: dict[bytes, int] = {}
-        self.table = np.zeros((0, len(self.clauses)), dtype=bool)
-
-    def predict(self, Z: np.ndarray, facts: list, keys: list[bytes]) -> np.ndarray:
-        """The target's next values; `keys[i]` identifies the fact set `facts[i]`."""
-        out = Z[:, self.target_column].copy()
-        if not self.n_modes:
-            return out
-        if self.classifier is None:
-            modes = np.zeros(len(Z), dtype=np.int64)
-        else:
-            covered = self._coverage(facts, keys)
-            modes = self.classifier.vote(Z[:, self.lda_columns], covered)["modes"]
-        known = modes < self.n_modes
-        if known.all():
-            return np.einsum("ij,ji->i", Z[:, self.columns], self.coef[:, modes]) + (
-                self.intercept[modes])
-        rows, picked = np.flatnonzero(known), modes[known]
-        out[rows] = np.einsum("ij,ji->i", Z[rows][:, self.columns], self.coef[:, picked]) + (
-            self.intercept[picked])
-        return out
-
-    def _coverage(self, facts: list, keys: list[bytes]) -> np.ndarray:
-        """(rows, clauses) coverage, looked up by fact set: `table[index[key]]`."""
-        from modal.classifier import FactPatterns, clause_coverage
-
-        index = self.index
-        ids = [index.get(key, -1) for key in keys]
-        if -1 in ids:
-            missing: dict[bytes, int] = {}
-            for i, (key, known) in enumerate(zip(keys, ids, strict=True)):
-                if known < 0:
-                    missing.setdefault(key, i)
-            patterns = FactPatterns([facts[i] for i in missing.values()])
-            covered = clause_coverage(self.clauses, patterns, self.focus)[patterns.row]
-            index.update((key, len(self.table) + j) for j, key in enumerate(missing))
-            self.table = np.concatenate([self.table, covered])
-            ids = [index[key] for key in keys]
-        return self.table[ids]
-
-
-def _check_targets(targets: object, layout) -> list[str]:
-    if isinstance(targets, str) or not isinstance(targets, Sequence) or not targets:
-        raise ModalError(f"targets must be a non-empty list of 'object.property' labels, "
-                         f"not {targets!r}")
-    out = []
-    for t in targets:
-        if not isinstance(t, str) or t.count(".") != 1 or "" in t.split("."):
-            raise ModalError(f"a target must be 'object.property' such as 'ball.vx', not {t!r}")
-        if t not in layout.labels:
-            shown = ", ".join(layout.labels[:8])
-            raise ModalError(f"target {t!r} is not a column of the state ({shown}, ...)")
-        if t in out:
-            raise ModalError(f"target {t!r} is given twice")
-        out.append(t)
-    return out
-
-
-def _transitions(data, next_states, layout):
-    from spatial import Layout
-    from spatial.physics import Dataset
-
-    if isinstance(data, Dataset):
-        if next_states is not None or layout is not None:
-            raise ModalError("a Dataset carries its next states and layout: pass neither")
-        return np.asarray(data.states), np.asarray(data.next_states), data.layout
-    if not isinstance(layout, Layout):
-        raise ModalError("state arrays need their next_states and layout= (a spatial.Layout)")
-    try:
-        S = np.asarray(data, dtype=np.float64)
-        N = np.asarray(next_states, dtype=np.float64)
-    except (TypeError, ValueError) as err:
-        raise ModalError(f"states and next_states must be numeric arrays: {err}") from None
-    if S.ndim != 2 or S.shape[1] != layout.size or N.shape != S.shape:
-        raise ModalError(f"states {S.shape} and next_states {N.shape} must both be "
-                         f"(rows, {layout.size}) for this layout")
-    return S, N, layout
-
-
-def _permutation(given, model) -> np.ndarray:
-    """perm[j] = the column of `given` holding the model layout's column j."""
-    try:
-        if sorted(given.names) != sorted(model.names):
-            raise ValueError("other objects")
-        for name in model.names:
-            if given[name] != model[name]:
-                raise ValueError(f"object {name!r} differs")
-        return np.array([given.index(o, p) for o, p in model.columns], dtype=np.int64)
-    except ValueError as err:
-        raise ModalError(f"the state's layout does not describe the dynamics' objects ({err}): "
-                         f"{given!r} vs {model!r}") from None
-
-
-def save_trajectory(path: str | os.PathLike, predicted: np.ndarray, simulated: np.ndarray,
-                    layout, error: np.ndarray, meta: Mapping[str, object]) -> None:
-    """Write a rollout and its simulated truth to one .npz, atomically.
-
-    Arrays `predicted`, `simulated` ((steps + 1, d) states), `labels` (the d
-    column labels), `error` (the position error at each step, m) and `meta`
-    (JSON: `meta` plus the layout).
-    """
-    doc = json.dumps({**meta, "layout": layout.to_dict()})
-
-    def write(out) -> None:
-        np.savez_compressed(out, predicted=predicted, simulated=simulated,
-                            labels=np.array(layout.labels), error=error, meta=np.array(doc))
-
-    from foilkit.fileio import atomic_write
-
-    atomic_write(path, write, error=ModalError, what="trajectory file")

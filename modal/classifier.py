@@ -31,17 +31,16 @@ contact, and the other mode is "otherwise".
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from foilkit import Clause
 from foilkit.errors import FoilkitError
 from foilkit.estimator import Estimator
+from foilkit.progress import progress_bar
 from modal.baselines import as_state_matrix
-from modal.equations import format_number
+from modal.classifier_file import ClassifierFile
 from modal.errors import ModalError, NotFittedError
 from modal.fact_patterns import (  # noqa: F401 (FactPatterns and coverage are imported from here)
     TARGET,
@@ -51,80 +50,16 @@ from modal.fact_patterns import (  # noqa: F401 (FactPatterns and coverage are i
     explicit_clause,
 )
 from modal.lda import DECISIONS, FisherLDA
+from modal.pair_rule import PairRule, rung_errors, waterfall
 from modal.revision import revise_pair, rule_bits
 
 CASCADES = ("next", "first")
 
 
-# -- one pair of modes -----------------------------------------------------------
-
-
-@dataclass
-class PairRule:
-    """The binary classifier of one pair: `positive` mode when the waterfall says so.
-
-    `clauses[k]` holds with `ldas[k]` (None: always yes) as one rung of the
-    waterfall; `fn_lda` (None: no) decides where no rung accepted. `stats` are
-    the training counts behind the thresholds.
-    """
-
-    positive: int
-    negative: int
-    clauses: tuple[Clause, ...]
-    ldas: tuple[FisherLDA | None, ...]
-    fn_lda: FisherLDA | None
-    stats: dict = field(default_factory=dict)
-
-    def describe(self, names: Sequence[str] | None = None) -> str:
-        """One line: `mode i vs mode j: mode i when C1 [and lda] or C2 ...`."""
-        head = f"mode {self.positive} vs mode {self.negative}: mode {self.positive}"
-        parts = []
-        for clause, lda in zip(self.clauses, self.ldas, strict=True):
-            text = clause_body(clause)
-            if lda is not None:
-                text += f" and {lda_test(lda, names)}"
-            parts.append(text)
-        if self.fn_lda is not None:
-            parts.append(f"(otherwise) {lda_test(self.fn_lda, names)}")
-        if not parts:
-            return f"{head} never (always mode {self.negative})"
-        return f"{head} when " + " or ".join(parts)
-
-
-def clause_body(clause: Clause) -> str:
-    return ", ".join(map(str, clause.body)) if clause.body else "true"
-
-
-def lda_test(lda: FisherLDA, names: Sequence[str] | None = None, terms: int = 3) -> str:
-    """The LDA as a readable test: its largest terms and its decision rule."""
-    coef = lda.coef_
-    if names is None:
-        names = [f"x{j}" for j in range(coef.size)]
-    scale = float(np.abs(coef).max()) if coef.size else 0.0
-    if scale == 0:
-        return "lda(constant state: no)"
-    order = np.argsort(-np.abs(coef), kind="stable")[:terms]
-    text = ""
-    for j in order:
-        value = coef[j] / scale
-        if abs(value) < 1e-3:
-            continue
-        mag = format_number(abs(value), 2)
-        term = names[j] if mag == "1" else f"{mag}*{names[j]}"
-        text += ("-" if value < 0 else "") + term if not text else (
-            (" - " if value < 0 else " + ") + term
-        )
-    if np.count_nonzero(np.abs(coef) > 1e-3 * scale) > len(order):
-        text += " + ..."
-    if lda.decision == "nearest":
-        return f"lda[{text}: nearest training point]"
-    return f"lda[{text} > {format_number(lda.threshold_ / scale, 3)}]"
-
-
 # -- the classifier ----------------------------------------------------------------
 
 
-class ModeClassifier(Estimator):
+class ModeClassifier(ClassifierFile, Estimator):
     """One-against-one mode classifier of FOIL clauses and Fisher LDAs (Figure 4).
 
     Hyper-parameters: `max_body` literals per clause (5, the original's),
@@ -207,7 +142,7 @@ class ModeClassifier(Estimator):
         X, patterns, modes, classes = self._prepare(X, facts, modes, focus, feature_names)
         self.classes_ = classes
         pairs = [(int(a), int(b)) for i, a in enumerate(classes) for b in classes[i + 1:]]
-        bar = _bar(self.progress, len(pairs))
+        bar = progress_bar(self.progress, len(pairs), "mode pairs", "pair")
         self.pairs_ = []
         for a, b in pairs:
             self.pairs_.append(self._fit_pair(X, patterns, modes, a, b))
@@ -286,8 +221,8 @@ class ModeClassifier(Estimator):
             # Judged with threshold LDAs: the nearest-point rule recalls every
             # training row, so its training errors say nothing about separability.
             rule = self._rungs(positive, negative, clauses, covered, Xp, is_pos, "best")
-            accepted, _ = _waterfall(rule, covered, Xp, self.cascade, with_fn=False)
-            return int((accepted != is_pos).sum()), _rung_errors(rule, covered, Xp, is_pos)
+            accepted, _ = waterfall(rule, covered, Xp, self.cascade, with_fn=False)
+            return int((accepted != is_pos).sum()), rung_errors(rule, covered, Xp, is_pos)
 
         if self.split:
             from modal.clause_split import split_clauses
@@ -300,7 +235,7 @@ class ModeClassifier(Estimator):
         # none whatever its clauses: it is judged by the same rule with threshold LDAs.
         judged = rule if self.decision != "nearest" else self._ladder(
             positive, negative, clauses, covered, Xp, is_pos, "best")
-        accepted, _ = _waterfall(judged, covered, Xp, self.cascade)
+        accepted, _ = waterfall(judged, covered, Xp, self.cascade)
         rule.stats["bits"] = rule_bits(judged, accepted, is_pos)
         return rule
 
@@ -310,7 +245,7 @@ class ModeClassifier(Estimator):
         """The rule's rungs (`_rungs`) and its final LDA for the positives they miss."""
         rule = self._rungs(positive, negative, clauses, covered, Xp, is_pos, decision)
         stats = rule.stats
-        accepted, _ = _waterfall(rule, covered, Xp, self.cascade, with_fn=False)
+        accepted, _ = waterfall(rule, covered, Xp, self.cascade, with_fn=False)
         missed = ~accepted
         fn, tn = int((missed & is_pos).sum()), int((missed & ~is_pos).sum())
         stats["fn"], stats["tn"] = fn, tn
@@ -432,7 +367,7 @@ class ModeClassifier(Estimator):
         start = 0
         for p, rule in enumerate(self.pairs_):
             stop = start + len(rule.clauses)
-            accepted, rung = _waterfall(rule, coverage[:, start:stop], X, self.cascade)
+            accepted, rung = waterfall(rule, coverage[:, start:stop], X, self.cascade)
             start = stop
             winners[:, p] = np.where(accepted, rule.positive, rule.negative)
             rungs[:, p] = rung
@@ -445,122 +380,6 @@ class ModeClassifier(Estimator):
     def predict(self, X: object, facts: Sequence[object]) -> np.ndarray:
         """The mode of each row (one of `classes_`)."""
         return self.decide(X, facts)["modes"]
-
-    # -- files ---------------------------------------------------------------------
-
-    def to_dict(self) -> dict:
-        """The fitted classifier as JSON-ready data (clauses as Prolog text)."""
-        self._check_fitted()
-        return {
-            "params": {k: v for k, v in self.get_params().items() if k != "progress"},
-            "classes": self.classes_.tolist(),
-            "focus": self.focus_,
-            "n_features_in": self.n_features_in_,
-            "feature_names": list(self.feature_names_),
-            "pairs": [
-                {
-                    "positive": r.positive,
-                    "negative": r.negative,
-                    "clauses": [str(c) for c in r.clauses],
-                    "ldas": [None if lda is None else lda.to_dict() for lda in r.ldas],
-                    "fn_lda": None if r.fn_lda is None else r.fn_lda.to_dict(),
-                    "stats": copy.deepcopy(r.stats),
-                }
-                for r in self.pairs_
-            ],
-        }
-
-    @classmethod
-    def from_dict(cls, data: dict) -> ModeClassifier:
-        """Rebuild a classifier saved by `to_dict`; ModalError naming what is wrong."""
-        from foilkit import parse_clause
-
-        try:
-            clf = cls(**data["params"])
-            clf._check_params()
-            clf.classes_ = np.asarray(data["classes"], dtype=np.int64)
-            clf.focus_ = str(data["focus"])
-            clf.n_features_in_ = int(data["n_features_in"])
-            clf.feature_names_ = tuple(str(n) for n in data["feature_names"])
-            classes = clf.classes_.tolist()
-            if not classes or clf.classes_.ndim != 1 or min(classes) < 0 or any(
-                a >= b for a, b in zip(classes, classes[1:], strict=False)
-            ):
-                raise ValueError(f"classes {classes} are not increasing mode numbers")
-            expected = {(a, b) for i, a in enumerate(classes) for b in classes[i + 1:]}
-            if len(data["pairs"]) != len(expected):
-                raise ValueError(
-                    f"classes {classes} need {len(expected)} pairs, the file has "
-                    f"{len(data['pairs'])}"
-                )
-            pairs = []
-            for i, p in enumerate(data["pairs"]):
-                pair = (p["positive"], p["negative"])
-                if pair not in expected and pair[::-1] not in expected:
-                    raise ValueError(
-                        f"pairs[{i}] is modes {pair!r}, not a pair of the classes {classes}"
-                    )
-                expected.discard(pair)
-                expected.discard(pair[::-1])
-                clauses = tuple(parse_clause(text) for text in p["clauses"])
-                if any(c.head.key != (TARGET, 1) for c in clauses):
-                    raise ValueError(f"pair {i}: a clause is not a clause of {TARGET}/1")
-                ldas = tuple(None if d is None else FisherLDA.from_dict(d) for d in p["ldas"])
-                if len(ldas) != len(clauses):
-                    raise ValueError(f"pair {i}: {len(clauses)} clauses but {len(ldas)} LDAs")
-                fn = None if p["fn_lda"] is None else FisherLDA.from_dict(p["fn_lda"])
-                for lda in (*ldas, fn):
-                    if lda is not None and lda.n_features_in_ != clf.n_features_in_:
-                        raise ValueError(f"pair {i}: an LDA has the wrong number of columns")
-                pairs.append(PairRule(int(p["positive"]), int(p["negative"]), clauses, ldas,
-                                      fn, dict(p.get("stats", {}))))
-            clf.pairs_ = pairs
-        except ModalError as err:
-            raise ModalError(f"not a saved mode classifier: {err}") from None
-        except (KeyError, TypeError, ValueError, AttributeError, FoilkitError) as err:
-            raise ModalError(f"not a saved mode classifier: {type(err).__name__}: {err}") from None
-        return clf
-
-
-def _waterfall(rule: PairRule, covered: np.ndarray, X: np.ndarray, cascade: str,
-               with_fn: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """Figure 4 on every row: (accepted as the positive mode, the rung that decided)."""
-    n = X.shape[0]
-    accepted = np.zeros(n, dtype=bool)
-    decided = np.zeros(n, dtype=bool)
-    rung = np.full(n, -2, dtype=np.int64)
-    for k, lda in enumerate(rule.ldas):
-        hit = covered[:, k] & ~decided
-        if not hit.any():
-            continue
-        yes = hit.copy()
-        if lda is not None:
-            yes[hit] = lda.predict(X[hit])
-        accepted |= yes
-        rung[yes] = k
-        decided |= hit if cascade == "first" else yes
-    if with_fn and rule.fn_lda is not None:
-        rest = ~decided
-        if rest.any():
-            yes = np.zeros(n, dtype=bool)
-            yes[rest] = rule.fn_lda.predict(X[rest])
-            accepted |= yes
-            rung[yes] = -1
-    return accepted, rung
-
-
-def _rung_errors(rule: PairRule, covered: np.ndarray, X: np.ndarray, is_pos: np.ndarray) -> int:
-    """Errors of each rung on every row its clause covers, as if it alone decided them.
-
-    The waterfall hides a rung's errors on rows an earlier rung accepted; a new
-    row that only the later clause covers then meets them.
-    """
-    total = 0
-    for k, lda in enumerate(rule.ldas):
-        hit = covered[:, k]
-        yes = lda.predict(X[hit]) if lda is not None else np.ones(int(hit.sum()), dtype=bool)
-        total += int((yes != is_pos[hit]).sum())
-    return total
 
 
 def _check_facts_length(facts: object, n: int) -> None:
@@ -580,21 +399,3 @@ def _names(names: Sequence[str] | None, d: int) -> tuple[str, ...]:
     if len(names) != d:
         raise ModalError(f"feature_names has {len(names)} names but X has {d} columns")
     return names
-
-
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _bar(enabled: bool, total: int):
-    import sys
-
-    if not (enabled and sys.stderr.isatty()):
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc="mode pairs", unit="pair", leave=False)

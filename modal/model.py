@@ -29,7 +29,7 @@ import numpy as np
 
 from foilkit.estimator import Estimator
 from modal.baselines import as_state_matrix
-from modal.classifier import FactPatterns, ModeClassifier, clause_body, clause_coverage, lda_test
+from modal.classifier import FactPatterns, ModeClassifier, clause_coverage
 from modal.equations import format_equation, format_number, short_label
 from modal.errors import ModalError, NotFittedError
 from modal.model_input import (  # dataset_facts: imported from here by dynamics and bench
@@ -42,6 +42,7 @@ from modal.model_input import (  # dataset_facts: imported from here by dynamics
     state_names,
 )
 from modal.modelfile import ModelFile
+from modal.pair_rule import clause_body, lda_test
 from modal.segment import Segmenter, trajectory_episodes
 
 UPDATES = ("revise", "retrain")

@@ -28,7 +28,8 @@ from foilkit import Atom, Clause, Literal, Var
 from modal.fact_patterns import FactPatterns, clause_coverage
 
 if TYPE_CHECKING:
-    from modal.classifier import ModeClassifier, PairRule
+    from modal.classifier import ModeClassifier
+    from modal.pair_rule import PairRule
 
 REVISE_SLACK = 0.25
 """`revise` relearns a pair when the revision's bits per example exceed the last fresh

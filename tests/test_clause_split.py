@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from foilkit import Atom, Const, parse_clause
-from modal.classifier import FactPatterns, ModeClassifier, _waterfall, clause_coverage
+from modal.classifier import FactPatterns, ModeClassifier, clause_coverage
 from modal.clause_split import candidates, split_clauses
+from modal.pair_rule import waterfall
 
 
 def atom(pred: str, *args: str) -> Atom:
@@ -99,5 +100,5 @@ def test_clauses_that_accept_the_same_separating_steps_are_each_split():
     Xt, facts_t, modes_t = two_walls(seed=1, away=10)
     new = FactPatterns(facts_t)
     cover = clause_coverage(rule.clauses, new, "b")[new.row]
-    accepted, _ = _waterfall(rule, cover, Xt, clf.cascade)
+    accepted, _ = waterfall(rule, cover, Xt, clf.cascade)
     assert (accepted == (modes_t == 1)).all()

@@ -38,9 +38,9 @@ task = foilkit.Task.from_directory(
     / "train")
 print(foilkit.FOIL(progress=True).fit(task).theory_)
 build_parser()
-import foilkit.learning.covering
+import foilkit.progress
 sys.stderr.isatty = lambda: True  # where a bar would show: without tqdm there is none
-bar = foilkit.learning.covering._progress_bar(True, 3)
+bar = foilkit.progress.progress_bar(True, 3, "test")
 bar.update(1)
 bar.close()
 """

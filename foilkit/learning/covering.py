@@ -9,7 +9,6 @@ estimator keeps only that theory; this search state is dropped with the fit.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import replace
 
@@ -19,6 +18,7 @@ from ..errors import FoilkitError
 from ..estimator import Estimator
 from ..facts.bindings import Lit, Store, body_covers, covered_examples
 from ..facts.codec import rows_in
+from ..progress import progress_bar
 from . import mdl
 from .candidates import without_literal
 from .clause_state import Clause
@@ -227,7 +227,8 @@ class Covering:
         """Add clauses until the positives are covered or no acceptable clause is left."""
         remaining = problem.is_pos & grow
         clauses: list[Clause] = []
-        bar = _progress_bar(self.progress and not self.verbose, int(remaining.sum()))
+        bar = progress_bar(self.progress and not self.verbose, int(remaining.sum()),
+                           "FOIL positives covered", "ex")
         trace = self.trace
         self._measure = Measure()
         while remaining.any() and len(clauses) < max_clauses and not self.out_of_time():
@@ -382,22 +383,3 @@ class Covering:
 def _exact_first(cost: tuple) -> tuple:
     # Errors are next to last in a theory's cost.
     return (cost[-2] != 0, *cost)
-
-
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress_bar(enabled: bool, total: int):
-    if not (enabled and sys.stderr.isatty()):
-        return _NoBar()
-    try:
-        from tqdm import tqdm
-    except ImportError:  # tqdm is not a core dependency: no bar without it
-        return _NoBar()
-
-    return tqdm(total=total, desc="FOIL positives covered", unit="ex", leave=False)

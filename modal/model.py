@@ -29,10 +29,11 @@ import numpy as np
 
 from foilkit.estimator import Estimator
 from modal.baselines import as_state_matrix
-from modal.classifier import FactPatterns, ModeClassifier, clause_coverage
-from modal.equations import format_equation, format_number, short_label
+from modal.classifier import FactPatterns, ModeClassifier
+from modal.equations import short_label
 from modal.errors import ModalError, NotFittedError
 from modal.model_input import (  # dataset_facts: imported from here by dynamics and bench
+    check_facts,
     check_length,
     columns,
     dataset_facts,  # noqa: F401
@@ -41,8 +42,8 @@ from modal.model_input import (  # dataset_facts: imported from here by dynamics
     split_target,
     state_names,
 )
+from modal.model_text import ModelText
 from modal.modelfile import ModelFile
-from modal.pair_rule import clause_body, lda_test
 from modal.segment import Segmenter, trajectory_episodes
 
 UPDATES = ("revise", "retrain")
@@ -52,7 +53,7 @@ _CLASSIFIER = ("max_body", "prune_split", "max_fp_rate", "min_accuracy", "mdl", 
                "lda_fn_rate", "decision", "ridge", "cascade")
 
 
-class ModalModel(ModelFile, Estimator):
+class ModalModel(ModelText, ModelFile, Estimator):
     """A piecewise-linear model of `target` ("object.property") at the next step.
 
     Hyper-parameters:
@@ -190,7 +191,7 @@ class ModalModel(ModelFile, Estimator):
             self._start(X.shape[1], lay, feature_names)
         else:
             X = as_state_matrix(X, "X", self.n_features_in_)
-        self._check_facts(FactPatterns(row_facts))
+        check_facts(FactPatterns(row_facts), self.layout_, self.focus)
         self._segmenter.partial_fit(X[:, self.feature_columns_], target, self._episodes(X, target))
         self._X.append(X)
         self._y.append(target)
@@ -364,7 +365,7 @@ class ModalModel(ModelFile, Estimator):
         check_length(row_facts, X)
         X = as_state_matrix(X, "X", self.n_features_in_)
         patterns = FactPatterns(row_facts)
-        self._check_facts(patterns)
+        check_facts(patterns, self.layout_, self.focus)
         m = len(self.modes_)
         if self.classifier_ is not None:
             details = self.classifier_.decide(X[:, self.lda_columns_], patterns)
@@ -400,105 +401,6 @@ class ModalModel(ModelFile, Estimator):
         self.last_fallback_ = modes < 0
         return (out, self.last_fallback_.copy()) if return_flags else out
 
-    # -- reading the model ----------------------------------------------------------
-
-    def _names(self) -> list[str]:
-        return [short_label(n, self.focus) for n in self.feature_names_]
-
-    def equation(self, mode: int, tol: float = 0.0) -> str:
-        """Mode `mode`'s function, e.g. `vy' = -0.81*vy`; terms up to `tol` are left out
-        (by default only exact zeros, so rounding dust such as 3e-17 stays visible)."""
-        self._check_fitted()
-        m = self.modes_[mode]
-        names = [self._names()[j] for j in self.feature_columns_]
-        return format_equation(m.coef_, m.intercept_, names,
-                               f"{short_label(self.target, self.focus)}'", tol=tol)
-
-    def __str__(self) -> str:
-        if not hasattr(self, "modes_"):
-            return f"ModalModel({self.target!r}), not fitted"
-        noise = int((self.labels_ < 0).sum()) if hasattr(self, "labels_") else 0
-        lines = [
-            f"ModalModel of {self.target}' ({len(self.modes_)} modes from {self.n_examples_} "
-            f"examples, {noise} noise)"
-        ]
-        names = self._lda_names()
-        for i in range(len(self.modes_)):
-            lines.append(f"mode {i}: {self.equation(i)}  ({self.mode_sizes_[i]} examples)")
-            lines.extend(f"  {line}" for line in self._rules_of(i, names))
-        if self.classifier_ is not None and self.classifier_.classes_.max() >= len(self.modes_):
-            lines.append("noise: no mode applies (predicts no change)")
-            lines.extend(f"  {line}" for line in self._rules_of(len(self.modes_), names))
-        return "\n".join(lines)
-
-    def _lda_names(self) -> list[str]:
-        return [self._names()[j] for j in self.lda_columns_]
-
-    def _label(self, mode: int) -> str:
-        return "noise" if mode >= len(self.modes_) else f"mode {mode}"
-
-    def _rules_of(self, mode: int, names: list[str]) -> list[str]:
-        if self.classifier_ is None:
-            return ["always" if len(self.modes_) == 1 else "no rules: nothing to choose from"]
-        lines = []
-        for rule in self.classifier_.pairs_:
-            if mode not in (rule.positive, rule.negative):
-                continue
-            other = rule.negative if mode == rule.positive else rule.positive
-            tests = [clause_body(c) + ("" if lda is None else f" and {lda_test(lda, names)}")
-                     for c, lda in zip(rule.clauses, rule.ldas, strict=True)]
-            if rule.fn_lda is not None:
-                tests.append(f"(none of these) {lda_test(rule.fn_lda, names)}")
-            text = " or ".join(tests) if tests else "never"
-            if mode == rule.positive:
-                lines.append(f"against {self._label(other)}: when {text}")
-            else:
-                lines.append(f"against {self._label(other)}: unless {text}")
-        return lines
-
-    def explain(self, data: object, *, facts: Sequence[object] | None = None,
-                layout: object = None) -> str:
-        """Which rule fired for one example: the vote of every pair and why."""
-        X, modes, row_facts, details = self._decide(data, facts, layout)
-        if X.shape[0] != 1:
-            raise ModalError(f"explain takes one example, got {X.shape[0]} rows")
-        mode = int(modes[0])
-        value = float(self.predict(X, facts=row_facts)[0])
-        if mode < 0:
-            head = f"no mode applies: predicts no change, {format_number(value, 4)}"
-        else:
-            head = f"mode {mode}: {self.equation(mode)}, predicts {format_number(value, 4)}"
-        lines = [head]
-        if details is None:
-            lines.append("  (the only mode: no classifier needed)" if self.modes_ else
-                         "  (no modes learned yet)")
-            return "\n".join(lines)
-        names = self._lda_names()
-        clf = self.classifier_
-        votes = ", ".join(f"{self._label(int(c))}: {v}"
-                          for c, v in zip(clf.classes_, details["votes"][0], strict=True))
-        lines.append(f"  votes: {votes}")
-        patterns = FactPatterns(row_facts)
-        for p, rule in enumerate(clf.pairs_):
-            winner = int(details["winners"][0, p])
-            rung = int(details["rungs"][0, p])
-            covered = clause_coverage(rule.clauses, patterns, clf.focus_)[0]
-            pos, neg = self._label(rule.positive), self._label(rule.negative)
-            if rung >= 0:
-                why = f"clause {rung + 1} holds: {clause_body(rule.clauses[rung])}"
-                if rule.ldas[rung] is not None:
-                    why += f", and {lda_test(rule.ldas[rung], names)} says yes"
-            elif rung == -1:
-                why = f"no clause accepted; {lda_test(rule.fn_lda, names)} says {pos}"
-            else:
-                held = [k + 1 for k in np.flatnonzero(covered)]
-                why = (f"clauses {held} hold but their LDAs say no" if held
-                       else f"no clause of {pos} holds")
-                if rule.fn_lda is not None:
-                    why += f"; {lda_test(rule.fn_lda, names)} says no"
-            lines.append(f"  {pos} vs {neg} -> {self._label(winner)}: {why}")
-        return "\n".join(lines)
-
     # -- input ---------------------------------------------------------------------
 
     def _check_params(self) -> None:
@@ -510,23 +412,6 @@ class ModalModel(ModelFile, Estimator):
         if not (isinstance(self.retrain_fraction, int | float) and self.retrain_fraction >= 0):
             raise ModalError(f"retrain_fraction must be >= 0, got {self.retrain_fraction!r}")
         ModeClassifier(**{name: getattr(self, name) for name in _CLASSIFIER})._check_params()
-
-    def _check_facts(self, patterns: FactPatterns) -> None:
-        known = None if self.layout_ is None else set(self.layout_.names)
-        focus = self.focus
-        for p, pattern in enumerate(patterns.patterns):
-            names = {v for _, args in pattern for v in args}
-            row = int(patterns.first_row[p])
-            if known is not None and names - known:
-                strange = ", ".join(map(repr, sorted(names - known, key=str)))
-                raise ModalError(
-                    f"facts of row {row} name objects not in the scene: {strange} "
-                    f"(the layout has {', '.join(sorted(known))})"
-                )
-            if pattern and focus not in names:
-                raise ModalError(
-                    f"facts of row {row} do not mention the modeled object {focus!r}"
-                )
 
     def _read(self, data, y, facts, layout, *, fitting: bool):
         """(X, target or None, facts per row, layout): see `modal.model_input.read_input`."""

@@ -191,3 +191,22 @@ def columns(spec, layout, names: list[str], what: str) -> list[int]:
 def few(names: Sequence[str]) -> str:
     shown = ", ".join(names[:8])
     return shown + (f" and {len(names) - 8} more" if len(names) > 8 else "")
+
+
+def check_facts(patterns, layout, focus: str) -> None:
+    """ModalError naming the first row whose facts name an object `layout` does not have,
+    or do not mention the modeled object `focus`."""
+    known = None if layout is None else set(layout.names)
+    for p, pattern in enumerate(patterns.patterns):
+        names = {v for _, args in pattern for v in args}
+        row = int(patterns.first_row[p])
+        if known is not None and names - known:
+            strange = ", ".join(map(repr, sorted(names - known, key=str)))
+            raise ModalError(
+                f"facts of row {row} name objects not in the scene: {strange} "
+                f"(the layout has {', '.join(sorted(known))})"
+            )
+        if pattern and focus not in names:
+            raise ModalError(
+                f"facts of row {row} do not mention the modeled object {focus!r}"
+            )

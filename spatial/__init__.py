@@ -27,11 +27,13 @@
 from __future__ import annotations
 
 from .errors import SceneError
+from .fact_set import FactSet
+from .fact_stream import FactStream, block_factbase
 
 # `from .facts import facts` rebinds the name `spatial.facts` from the
 # submodule to the function, which is what users call; the module's other
 # names stay reachable with `from spatial.facts import ...`.
-from .facts import FactSet, FactStream, block_factbase, block_facts, facts, neighbours
+from .facts import block_facts, facts, neighbours
 from .layout import POSE, Layout, ObjectSpec
 from .predicates import MARGIN, PREDICATES, Pairs, Predicate, describe
 from .scene import Scene, SceneObject

@@ -60,7 +60,7 @@ class Pairs:
 
 
 def intersect(p: Pairs) -> Any:
-    """A and B overlap or touch: distance(A, B) <= contact eps. Symmetric."""
+    """A and B touch: distance(A, B) <= contact eps, and not parting (motion). Symmetric."""
     return p.contact
 
 

@@ -145,7 +145,7 @@ class ModeClassifier(ClassifierFile, Estimator):
         bar = progress_bar(self.progress, len(pairs), "mode pairs", "pair")
         self.pairs_ = []
         for a, b in pairs:
-            self.pairs_.append(self._fit_pair(X, patterns, modes, a, b))
+            self.pairs_.append(self.fit_pair(X, patterns, modes, a, b))
             bar.update(1)
         bar.close()
         return self
@@ -168,19 +168,21 @@ class ModeClassifier(ClassifierFile, Estimator):
         self.feature_names_ = _names(feature_names, X.shape[1])
         return X, patterns, modes, classes
 
-    def _fit_pair(self, X, patterns: FactPatterns, modes, a: int, b: int) -> PairRule:
+    def fit_pair(self, X, patterns: FactPatterns, modes, a: int, b: int) -> PairRule:
+        """The rule of modes `a` and `b` learned from their rows: the rarer mode is the
+        positive side, FOIL's clauses (`learn_clauses`), then their LDAs (`complete_rule`)."""
         count_a, count_b = int((modes == a).sum()), int((modes == b).sum())
         positive, negative = (a, b) if count_a <= count_b else (b, a)
         rows = np.flatnonzero((modes == a) | (modes == b))
         is_pos = modes[rows] == positive
-        clauses = self._foil(patterns, rows, is_pos, positive, negative)
-        rule = self._complete(positive, negative, clauses, X, patterns, rows, is_pos)
+        clauses = self.learn_clauses(patterns, rows, is_pos, positive, negative)
+        rule = self.complete_rule(positive, negative, clauses, X, patterns, rows, is_pos)
         rule.stats["fresh_bits"] = rule.stats["bits"] / max(len(rows), 1)
         rule.stats["fresh_rows"] = len(rows)
         return rule
 
-    def _foil(self, patterns: FactPatterns, rows: np.ndarray, is_pos: np.ndarray,
-              positive: int, negative: int, max_body: int | None = None) -> list[Clause]:
+    def learn_clauses(self, patterns: FactPatterns, rows: np.ndarray, is_pos: np.ndarray,
+                      positive: int, negative: int, max_body: int | None = None) -> list[Clause]:
         """FOIL's clauses telling the `rows` where `is_pos` from the others, by their facts."""
         from foilkit import FOIL, Task
 
@@ -207,8 +209,8 @@ class ModeClassifier(ClassifierFile, Estimator):
             raise ModalError(f"FOIL failed on mode {positive} vs mode {negative}: {err}") from None
         return list(foil.theory_.clauses)
 
-    def _complete(self, positive: int, negative: int, clauses: Sequence[Clause], X,
-                  patterns: FactPatterns, rows: np.ndarray, is_pos: np.ndarray) -> PairRule:
+    def complete_rule(self, positive: int, negative: int, clauses: Sequence[Clause], X,
+                      patterns: FactPatterns, rows: np.ndarray, is_pos: np.ndarray) -> PairRule:
         """The pair's rule from its clauses (split by direction first where that helps,
         `split`): each clause's LDA, the final LDA, the counts."""
         example_patterns = patterns.row[rows]
@@ -309,7 +311,7 @@ class ModeClassifier(ClassifierFile, Estimator):
         for a, b in pairs:
             old = kept.get((a, b)) or kept.get((b, a))
             if old is None:
-                rule, how = self._fit_pair(X, patterns, modes, a, b), "learned"
+                rule, how = self.fit_pair(X, patterns, modes, a, b), "learned"
             else:
                 rule, how = revise_pair(self, X, patterns, modes, old)
             self.pairs_.append(rule)

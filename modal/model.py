@@ -32,6 +32,7 @@ from modal.baselines import as_state_matrix
 from modal.classifier import FactPatterns, ModeClassifier
 from modal.equations import short_label
 from modal.errors import ModalError, NotFittedError
+from modal.model_classifier import CLASSIFIER_PARAMS, ClassifierTraining
 from modal.model_input import (  # dataset_facts: imported from here by dynamics and bench
     check_facts,
     check_length,
@@ -49,11 +50,9 @@ from modal.segment import Segmenter, trajectory_episodes
 UPDATES = ("revise", "retrain")
 
 _SEGMENTER = ("min_mode_size", "fit_threshold", "sigma2", "noise_probability", "search")
-_CLASSIFIER = ("max_body", "prune_split", "max_fp_rate", "min_accuracy", "mdl", "lda_fp_rate",
-               "lda_fn_rate", "decision", "ridge", "cascade")
 
 
-class ModalModel(ModelText, ModelFile, Estimator):
+class ModalModel(ClassifierTraining, ModelText, ModelFile, Estimator):
     """A piecewise-linear model of `target` ("object.property") at the next step.
 
     Hyper-parameters:
@@ -301,58 +300,6 @@ class ModalModel(ModelText, ModelFile, Estimator):
         self._train_classifier()
         self._trained = (signature, labelled)
 
-    def _classes(self) -> tuple[np.ndarray, np.ndarray]:
-        """The state rows and each row's class: its mode, the noise class (numbered
-        after the modes) or -1."""
-        labels = self.labels_.copy()
-        m = len(self.modes_)
-        noise = labels < 0
-        if self.classify_noise and noise.sum() >= self.min_mode_size:
-            labels[noise] = m
-        if len(self._X) > 1:
-            self._X = [np.vstack(self._X)]
-        return self._X[0], labels
-
-    def _revise_classifier(self, old: tuple, new: tuple) -> None:
-        import dataclasses
-
-        X, labels = self._classes()
-        if len(np.unique(labels[labels >= 0])) < 2:
-            self.classifier_ = None
-            return
-        # A class is known by its mode's function; the noise class comes after the modes.
-        old_ids, where = [*old, "noise"], {sig: i for i, sig in enumerate([*new, "noise"])}
-        kept = {}
-        for rule in self.classifier_.pairs_:
-            a, b = where.get(old_ids[rule.positive]), where.get(old_ids[rule.negative])
-            if a is not None and b is not None:
-                kept[a, b] = dataclasses.replace(rule, positive=a, negative=b)
-        self.classifier_.revise(X[:, self.lda_columns_], self._patterns(), labels, kept)
-
-    def _patterns(self) -> FactPatterns:
-        """The training rows' facts as `FactPatterns`, extended with the rows added since."""
-        patterns = getattr(self, "_fact_patterns", None)
-        if patterns is None or len(patterns.row) > len(self._facts):
-            patterns = FactPatterns(self._facts)
-        elif len(patterns.row) < len(self._facts):
-            patterns.extend(self._facts[len(patterns.row):])
-        self._fact_patterns = patterns
-        return patterns
-
-    def _train_classifier(self) -> None:
-        X, labels = self._classes()
-        if len(np.unique(labels[labels >= 0])) < 2:
-            self.classifier_ = None
-            return
-        clf = ModeClassifier(
-            **{name: getattr(self, name) for name in _CLASSIFIER},
-            seed=self.seed,
-            progress=self.progress,
-        )
-        cols = self.lda_columns_
-        self.classifier_ = clf.fit(X[:, cols], self._patterns(), labels, self.focus,
-                                   [self.feature_names_[j] for j in cols])
-
     # -- predicting ----------------------------------------------------------------
 
     def _check_fitted(self) -> None:
@@ -411,7 +358,7 @@ class ModalModel(ModelText, ModelFile, Estimator):
             raise ModalError(f"update must be one of {UPDATES}, got {self.update!r}")
         if not (isinstance(self.retrain_fraction, int | float) and self.retrain_fraction >= 0):
             raise ModalError(f"retrain_fraction must be >= 0, got {self.retrain_fraction!r}")
-        ModeClassifier(**{name: getattr(self, name) for name in _CLASSIFIER})._check_params()
+        ModeClassifier(**{name: getattr(self, name) for name in CLASSIFIER_PARAMS})._check_params()
 
     def _read(self, data, y, facts, layout, *, fitting: bool):
         """(X, target or None, facts per row, layout): see `modal.model_input.read_input`."""

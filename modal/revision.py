@@ -66,7 +66,7 @@ def revise_pair(clf: ModeClassifier, X: np.ndarray, patterns: FactPatterns, mode
         grown = fp > 0 and (before["fp"] == 0 or fp / max(int(hit.sum()), 1) > (
             rate + clf.lda_fp_rate))
         if grown and len(clause.body) < clf.max_body:
-            body = clf._foil(patterns, rows[hit], is_pos[hit], positive, negative,
+            body = clf.learn_clauses(patterns, rows[hit], is_pos[hit], positive, negative,
                              clf.max_body - len(clause.body))
             if body:
                 clauses.extend(specialise(clause, extra, patterns, clf.focus_) for extra in body)
@@ -84,22 +84,22 @@ def revise_pair(clf: ModeClassifier, X: np.ndarray, patterns: FactPatterns, mode
     # New positives that no clause covers: FOIL's covering loop would go on for them.
     if missed.sum() > old.stats.get("uncovered", 0):
         part = missed | ~is_pos
-        extra = clf._foil(patterns, rows[part], is_pos[part], positive, negative)
+        extra = clf.learn_clauses(patterns, rows[part], is_pos[part], positive, negative)
         if extra:
             clauses.extend(extra)
             how.append("extended")
-    rule = clf._complete(positive, negative, clauses, X, patterns, rows, is_pos)
+    rule = clf.complete_rule(positive, negative, clauses, X, patterns, rows, is_pos)
     fresh = old.stats.get("fresh_bits")
     if fresh is None or rule.stats["bits"] / max(len(rows), 1) > fresh * (1 + REVISE_SLACK):
         a, b = sorted((positive, negative))
-        return clf._fit_pair(X, patterns, modes, a, b), "relearned"
+        return clf.fit_pair(X, patterns, modes, a, b), "relearned"
     rule.stats["fresh_bits"] = fresh
     # A rule saved before "fresh_rows" was kept starts counting now.
     seen = old.stats.get("fresh_rows", len(rows))
     rule.stats["fresh_rows"] = seen
     if len(rows) >= 2 * seen:
         a, b = sorted((positive, negative))
-        again = clf._fit_pair(X, patterns, modes, a, b)
+        again = clf.fit_pair(X, patterns, modes, a, b)
         again.stats["fresh_rows"] = len(rows)
         if again.stats["bits"] <= rule.stats["bits"]:
             return again, "relearned"
@@ -143,7 +143,7 @@ def rule_bits(rule: PairRule, accepted: np.ndarray, is_pos: np.ndarray) -> float
     """The rule's two-part encoding length: its literals (and one rung per LDA), then
     its errors on the pair's rows (`foilkit.learning.mdl.exception_bits`). A rule of
     nearest-point LDAs is charged the errors of its twin with threshold LDAs
-    (`ModeClassifier._complete`): the nearest point recalls every training row."""
+    (`ModeClassifier.complete_rule`): the nearest point recalls every training row."""
     from foilkit.learning import mdl
 
     size = sum(len(c.body) for c in rule.clauses) + sum(lda is not None for lda in rule.ldas)

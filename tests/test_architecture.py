@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import ast
 import os
-import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -63,19 +62,8 @@ def private_uses(root: Path = ROOT) -> list[str]:
     return found
 
 
-# Known and left to the reproduction's owner (issue 16), who is reworking these modules:
-# the revision of a pair rule calls the classifier's steps. Line numbers left out, so
-# edits elsewhere keep the list.
-KNOWN = {
-    "modal/revision.py: uses clf._foil",
-    "modal/revision.py: uses clf._complete",
-    "modal/revision.py: uses clf._fit_pair",
-}
-
-
 def test_no_module_uses_another_modules_private_names():
-    found = {re.sub(r":\d+:", ":", use) for use in private_uses()}
-    assert found - KNOWN == set()
+    assert private_uses() == []
 
 
 def test_the_check_finds_a_private_import_and_a_private_attribute(tmp_path):

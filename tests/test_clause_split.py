@@ -95,7 +95,7 @@ def test_clauses_that_accept_the_same_separating_steps_are_each_split():
     clf = ModeClassifier(max_fp_rate=0.8, min_accuracy=0.2)
     clf.focus_ = "b"
     rows = np.arange(len(modes))
-    rule = clf._complete(1, 0, clauses, X, patterns, rows, modes == 1)
+    rule = clf.complete_rule(1, 0, clauses, X, patterns, rows, modes == 1)
     assert len(rule.clauses) == 4
     Xt, facts_t, modes_t = two_walls(seed=1, away=10)
     new = FactPatterns(facts_t)

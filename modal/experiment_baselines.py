@@ -20,13 +20,12 @@ per velocity are then run at every curve point, for Figures 5 and 6.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from modal.experiment_context import accuracies, correct_picks, worker_context
+from modal.experiment_context import accuracies, correct_picks, timed, worker_context
 
 REGRESSORS = ("lwr v'", "lwr v'-v", "linear", "hgb v'-v")
 CLASSIFIERS = ("svm", "rbf", "1nn", "knn")
@@ -37,12 +36,6 @@ VARIANTS = (False, True)
 def label(name: str, facts: bool) -> str:
     """`"hgb v'-v + facts"` and the like: how reports name a variant."""
     return f"{name} + facts" if facts else name
-
-
-def _timed(fn):
-    wall, cpu = time.perf_counter(), time.process_time()
-    out = fn()
-    return (time.perf_counter() - wall, time.process_time() - cpu), out
 
 
 def fact_matrices(ctx: Any) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
@@ -112,10 +105,10 @@ def regression_task(name: str, facts: bool, key: tuple[int, ...]) -> dict[str, A
             ])
         raise ValueError(f"unknown regressor {name!r}")
 
-    t, pred = _timed(fit_predict)
+    wall, cpu, pred = timed(fit_predict)
     ratio = {m: error_ratio(ctx.y("test", m), pred[:, i], ctx.y_prev(m), mask=ctx.hard[m])
              for i, m in enumerate(models)}
-    return {"ratio": ratio, "time": {f"{label(name, facts)}": t}}
+    return {"ratio": ratio, "time": {f"{label(name, facts)}": (wall, cpu)}}
 
 
 def classifier_task(kind: str, facts: bool, model: str, key: tuple[int, ...]) -> dict[str, Any]:
@@ -143,10 +136,10 @@ def classifier_task(kind: str, facts: bool, model: str, key: tuple[int, ...]) ->
             raise ValueError(f"unknown classifier {kind!r}")
         return clf, clf.fit(A, modes).predict(B), None
 
-    t, (clf, picks, params) = _timed(fit_predict)
+    wall, cpu, (clf, picks, params) = timed(fit_predict)
     right = correct_picks(ctx.candidates["test"][model], ctx.y("test", model), picks)
     out = {"accuracy": accuracies(ctx, model, right), "params": params,
-           "time": {f"{label(kind, facts)} ({model})": t}}
+           "time": {f"{label(kind, facts)} ({model})": (wall, cpu)}}
     if kind in ("svm", "rbf"):
         out["svm fit"] = {"rows": len(rows), "converged": clf.converged_}
     return out

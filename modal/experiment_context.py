@@ -3,6 +3,8 @@ scored, and the context each worker process holds."""
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -129,3 +131,10 @@ def accuracies(ctx: Context, model: str, right: np.ndarray) -> dict[str, float]:
     if model == "vx":
         out["hard"] = float(right[ctx.hard["vx"]].mean())
     return out
+
+
+def timed(fn: Callable[[], Any]) -> tuple[float, float, Any]:
+    """(wall seconds, CPU seconds, result) of calling `fn`: how every task times its parts."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    out = fn()
+    return time.perf_counter() - wall, time.process_time() - cpu, out

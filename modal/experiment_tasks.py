@@ -4,21 +4,20 @@ and the paper's baselines (LWR, SVM, 1-NN) trained on one curve point's blocks."
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from modal.errors import ModalError
-from modal.experiment_context import accuracies, best_modes, correct_picks, worker_context
+from modal.experiment_context import (
+    accuracies,
+    best_modes,
+    correct_picks,
+    timed,
+    worker_context,
+)
 from modal.experiment_settings import MODELS, TARGETS, Settings, model_class
-
-
-def _timed(fn: Callable[[], Any]) -> tuple[float, float, Any]:
-    wall, cpu = time.perf_counter(), time.process_time()
-    out = fn()
-    return time.perf_counter() - wall, time.process_time() - cpu, out
 
 
 def lwr_task(key: tuple[int, ...]) -> dict[str, Any]:
@@ -33,8 +32,8 @@ def lwr_task(key: tuple[int, ...]) -> dict[str, Any]:
         k=ctx.settings.lwr_k, center=ctx.center, positions=ctx.positions,
         workers=ctx.lwr_workers, seed=ctx.settings.seed,
     )
-    fit_w, fit_c, _ = _timed(lambda: lwr.fit(train.states, Y, groups=train.block))
-    pred_w, pred_c, pred = _timed(lambda: lwr.predict(ctx.test.states))
+    fit_w, fit_c, _ = timed(lambda: lwr.fit(train.states, Y, groups=train.block))
+    pred_w, pred_c, pred = timed(lambda: lwr.predict(ctx.test.states))
     ratio = {
         m: error_ratio(ctx.y("test", m), pred[:, i], ctx.y_prev(m), mask=ctx.hard[m])
         for i, m in enumerate(MODELS)
@@ -62,8 +61,8 @@ def classifier_task(kind: str, model: str, key: tuple[int, ...]) -> dict[str, An
         )
     else:
         clf = NearestNeighbourModeClassifier(center=ctx.center, positions=ctx.positions)
-    fit_w, fit_c, _ = _timed(lambda: clf.fit(train.states, modes))
-    pred_w, pred_c, picks = _timed(lambda: clf.predict(ctx.test.states))
+    fit_w, fit_c, _ = timed(lambda: clf.fit(train.states, modes))
+    pred_w, pred_c, picks = timed(lambda: clf.predict(ctx.test.states))
     right = correct_picks(ctx.candidates["test"][model], ctx.y("test", model), picks)
     out = {
         "accuracy": accuracies(ctx, model, right),
@@ -84,7 +83,7 @@ def model_task(model: str, order: int) -> dict[str, Any]:
     sequence = ctx.orders[order]
     mm = cls(target=TARGETS[model], **_model_kwargs(cls, ctx.settings))
     focus, k = TARGETS[model].split(".")[0], getattr(mm, "k", 1)
-    w, c, (train_facts, test_facts) = _timed(lambda: ctx.facts(focus, k))
+    w, c, (train_facts, test_facts) = timed(lambda: ctx.facts(focus, k))
     times = {"spatial facts": [w, c], "model fit": [0.0, 0.0], "model predict": [0.0, 0.0]}
     y = ctx.y("test", model)
     ratios, accs, counts = [], [], []
@@ -94,10 +93,10 @@ def model_task(model: str, order: int) -> dict[str, Any]:
         chunk = ctx.train.blocks(ids)
         facts = [f for b in ids for f in train_facts[int(b)]]
         step = mm.fit if seen == 0 else mm.partial_fit
-        w, c, _ = _timed(lambda step=step, chunk=chunk, facts=facts: step(chunk, facts=facts))
+        w, c, _ = timed(lambda step=step, chunk=chunk, facts=facts: step(chunk, facts=facts))
         times["model fit"][0] += w
         times["model fit"][1] += c
-        w, c, (pred, picks) = _timed(lambda: (
+        w, c, (pred, picks) = timed(lambda: (
             mm.predict(ctx.test, facts=test_facts), mm.predict_mode(ctx.test, facts=test_facts)
         ))
         times["model predict"][0] += w
